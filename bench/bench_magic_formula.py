@@ -1,0 +1,86 @@
+#!/usr/bin/env python3
+"""Speed of the steady-state Magic Formula: scalar and vectorized, with CommonRoad beside it.
+
+    .venv/bin/python bench/bench_magic_formula.py [--points 1000000]
+
+Prints the median microseconds of one scalar full combined evaluation (Fx, Fy, Mz, Mx, My),
+vectorized evaluations per second over --points random operating points, and the same
+figures for the tyre model of PyPI ``commonroad-vehicle-models`` (combined Fx and Fy only:
+it has no Mz, Mx, My) timed in this run, as ratios. Timings on a shared machine are noisy:
+compare the ratios, not the absolute numbers across runs.
+"""
+import argparse
+import os
+import statistics
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from tire_model import magic_formula as mf, parameters  # noqa: E402
+
+
+def median_us(fn, args_list, repeat=7):
+    """Median over `repeat` runs of the mean time per call over args_list [us]."""
+    runs = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        for a in args_list:
+            fn(*a)
+        runs.append((time.perf_counter() - t0) / len(args_list) * 1e6)
+    return statistics.median(runs)
+
+
+def commonroad_eval():
+    from vehiclemodels.parameters_vehicle2 import parameters_vehicle2
+    from vehiclemodels.utils import tire_model as cr
+    p = parameters_vehicle2().tire
+
+    def one(fz, kappa, alpha, gamma, vx):
+        fx0 = cr.formula_longitudinal(kappa, gamma, fz, p)
+        fy0, muy = cr.formula_lateral(alpha, gamma, fz, p)
+        return (cr.formula_longitudinal_comb(kappa, alpha, fx0, p),
+                cr.formula_lateral_comb(kappa, alpha, gamma, muy, fz, fy0, p))
+    return one
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--points", type=int, default=1_000_000)
+    args = ap.parse_args()
+    c = mf.Coefficients(parameters.load(parameters.shipped_file("default_car.tir")))
+    rng = np.random.default_rng(1)
+    n = args.points
+    pts = [rng.uniform(1000, 8000, n), rng.uniform(-1, 1, n), rng.uniform(-0.3, 0.3, n),
+           rng.uniform(-0.05, 0.05, n), rng.uniform(5, 40, n)]
+    scalar_args = [tuple(float(x[i]) for x in pts) for i in range(2000)]
+
+    ours_us = median_us(lambda *a: mf.evaluate(c, *a), scalar_args)
+    raw_us = median_us(lambda *a: mf._evaluate_scalar(c, *a, None, True), scalar_args)
+    cr_one = commonroad_eval()
+    cr_us = median_us(cr_one, scalar_args)
+
+    mf.evaluate_array(c, *(x[:100_000] for x in pts))      # warm the thread pool
+    vec = []
+    for _ in range(5):
+        t0 = time.perf_counter()
+        mf.evaluate_array(c, *pts)
+        vec.append(n / (time.perf_counter() - t0))
+    ours_vec = statistics.median(vec)
+    cr_vec = 1e6 / cr_us   # CommonRoad has no array path: a Python loop is all it offers
+
+    print(f"scalar full combined evaluation (Fx, Fy, Mz, Mx, My): {ours_us:.2f} us median "
+          f"(core without argument checks {raw_us:.2f} us)")
+    print(f"commonroad-vehicle-models combined Fx, Fy (no moments): {cr_us:.2f} us median")
+    print(f"  ratio ours / commonroad per point: {ours_us / cr_us:.2f}")
+    print(f"vectorized over {n} points: {ours_vec / 1e6:.2f} M evaluations/s "
+          f"({mf._WORKERS} threads, chunks of {mf._CHUNK})")
+    print(f"  commonroad (scalar loop): {cr_vec / 1e6:.3f} M evaluations/s; "
+          f"ratio ours / commonroad: {ours_vec / cr_vec:.1f}")
+    print(f"targets (issue 2): scalar <= 10 us: {'met' if ours_us <= 10 else 'MISSED'}; "
+          f"vectorized >= 5 M/s: {'met' if ours_vec >= 5e6 else 'MISSED'}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,352 @@
+"""Steady-state Magic Formula 5.2 / PAC2002 in the ISO-W (TYDEX W-axis) contact frame.
+
+Forces and moments of the road on the tyre, SI units (N, N m), for inputs
+
+- ``fz`` vertical load [N] (>= 0), ``kappa`` longitudinal slip [-] (report eq. 1),
+- ``alpha`` slip angle [rad] (report eq. 2: tan(alpha) = V_y / |V_x|, positive alpha gives
+  negative Fy), ``gamma`` inclination angle [rad], ``vx`` contact-centre speed V_x [m/s].
+
+Sources, named in every equation: [P] Pacejka, *Tire and Vehicle Dynamics*, 3rd ed. 2012,
+Section 4.3.2 "Full set of equations" (4.E1-4.E78); [A] the MSC Adams/Tire PAC2002
+documentation (camber scaling gamma_x/y/z, MF 5.2 forms of K_ya, S_Hy, S_Vy, Mz', My);
+[T] the MF-Tyre input limits and low-speed treatment as implemented by MFeval 4.3 (validated
+by its author against TNO MF-Tyre). Valid ranges are the ``.tir`` file's FZMIN..FZMAX,
+KPUMIN..KPUMAX, ALPMIN..ALPMAX, CAMMIN..CAMMAX; with ``limits=True`` inputs are saturated
+to them and :data:`FLAGS` bits say what was limited.
+
+The equations are written once, in :func:`_build`, and instantiated twice: with the
+``math`` module for a fast scalar call (:func:`evaluate`) and with numpy for arrays
+(:func:`evaluate_array`). Both give the same numbers; there is no second copy to drift.
+"""
+from __future__ import annotations
+
+import math
+import os
+from concurrent.futures import ThreadPoolExecutor
+from functools import partial
+from typing import NamedTuple
+
+import numpy as np
+
+from .parameters import TireParameters
+
+# Bits of MFResult.flags.
+FZ_ABOVE_MAX, FZ_BELOW_MIN, KAPPA_LIMITED, ALPHA_LIMITED, GAMMA_LIMITED, LOW_SPEED = (
+    1, 2, 4, 8, 16, 32)
+FLAGS = {"fz_above_max": FZ_ABOVE_MAX, "fz_below_min": FZ_BELOW_MIN,
+         "kappa_limited": KAPPA_LIMITED, "alpha_limited": ALPHA_LIMITED,
+         "gamma_limited": GAMMA_LIMITED, "low_speed": LOW_SPEED}
+
+EPS = 1e-6  # [P] eq. 4.E6a: the small number that keeps denominators away from zero
+
+
+class MFResult(NamedTuple):
+    """Output of one evaluation (floats, or arrays of one shape)."""
+
+    fx: float        # longitudinal force [N]
+    fy: float        # lateral force [N]
+    mx: float        # overturning moment [N m]
+    my: float        # rolling resistance moment [N m]
+    mz: float        # aligning moment [N m]
+    fz: float        # vertical load used, after limits [N]
+    kappa: float     # longitudinal slip used [-]
+    alpha: float     # slip angle used [rad]
+    gamma: float     # inclination used [rad]
+    kxk: float       # longitudinal slip stiffness dFx0/dkappa at kappa=0 [N]
+    kya: float       # cornering stiffness dFy0/dalpha at alpha=0 [N/rad]
+    mux: float       # longitudinal friction coefficient [-]
+    muy: float       # lateral friction coefficient [-]
+    t: float         # pneumatic trail [m]
+    mzr: float       # residual aligning torque [N m]
+    re: float        # effective rolling radius [m]
+    flags: int       # FLAGS bits
+
+
+class Coefficients:
+    """The coefficients of one tyre as plain attributes, for fast access in the equations.
+
+    ``side`` is +1 for the tyre as fitted in the file, -1 for the mirrored tyre
+    (see :func:`tire_model.frames.side_sign`). ``forces``/``combined`` come from USE_MODE.
+    """
+
+    def __init__(self, params: TireParameters, side: int = 1, use_mode: int | None = None):
+        from .parameters import UseMode
+        self.__dict__.update(params.values)
+        mode = params.use_mode if use_mode is None else UseMode.decode(use_mode)
+        self.params = params
+        self.side = float(side)
+        self.combined = mode.combined
+        self.on_x = 1.0 if mode.fx else 0.0
+        self.on_y = 1.0 if mode.fy else 0.0
+        self.FZ0P = self.FNOMIN * self.LFZO                    # [P] 4.E1  F'z0
+        # coefficient-only products, formed once instead of at every evaluation
+        self.CX, self.CY = self.PCX1 * self.LCX, self.PCY1 * self.LCY      # 4.E11, 4.E21
+        self.DT_SCALE = self.UNLOADED_RADIUS / self.FZ0P * self.LTR       # 4.E42
+        self.INV_VXLOW = 1.0 / self.VXLOW
+        self.MX_EXTENDED = any(self.__dict__[k] != 0.0 for k in ("QSX4", "QSX10"))
+
+
+def _build(xp):
+    """Instantiate the MF 5.2 equations for a math backend ``xp``."""
+    sin, cos, tan, atan, exp, sqrt = xp.sin, xp.cos, xp.tan, xp.atan, xp.exp, xp.sqrt
+    fabs, sign, sgn1, clip, minimum, maximum = (
+        xp.fabs, xp.sign, xp.sgn1, xp.clip, xp.minimum, xp.maximum)
+    PI = math.pi
+
+    def kxk(c: Coefficients, Fz, dfz):
+        """Longitudinal slip stiffness K_xk [N], [P] 4.E15."""
+        return Fz * (c.PKX1 + c.PKX2 * dfz) * exp(c.PKX3 * dfz) * c.LKX
+
+    def kya(c: Coefficients, Fz, gy):
+        """Cornering stiffness K_ya [N/rad], [P] 4.E25 in the MF 5.2 form (PKY4 = 2) [A]."""
+        u = Fz / (c.PKY2 * c.FZ0P)                              # sin(2 atan u) = 2u/(1+u^2)
+        return c.PKY1 * c.FZ0P * (2.0 * u / (1.0 + u * u)) * (1.0 - c.PKY3 * fabs(gy)) * c.LKY
+
+    def evaluate(c: Coefficients, fz, kappa, alpha, gamma, vx, omega=None, limits=True):
+        s = c.side
+        alpha = s * alpha                                       # mirrored tyre: y -> -y
+        gamma = s * gamma
+        u_fz = maximum(fz, 0.0)
+        u_kappa = kappa
+
+        # ---- input limits and low-speed reductions [T] ------------------------------
+        ax = fabs(vx)
+        if limits:
+            lin = minimum(ax * c.INV_VXLOW, 1.0)                # linear ramp 0..1 below VXLOW
+            # [T] 1 - W_vlow; exactly 1.0 where lin == 1, so skipped when no point is slow
+            smooth = 0.5 * (1.0 - cos(PI * lin)) if xp.any(lin < 1.0) else 1.0
+            kappa = kappa * lin
+            alpha = alpha * minimum((1.0 + fabs(tan(alpha))) * ax * c.INV_VXLOW, 1.0)
+            a_lim = clip(alpha, c.ALPMIN, c.ALPMAX)
+            g_lim = clip(gamma, c.CAMMIN, c.CAMMAX)
+            k_lim = clip(kappa, c.KPUMIN, c.KPUMAX)
+            Fz = minimum(u_fz, c.FZMAX)
+            flags = ((u_fz > c.FZMAX) * FZ_ABOVE_MAX + (u_fz < c.FZMIN) * FZ_BELOW_MIN
+                     + (k_lim != kappa) * KAPPA_LIMITED + (a_lim != alpha) * ALPHA_LIMITED
+                     + (g_lim != gamma) * GAMMA_LIMITED + (lin < 1.0) * LOW_SPEED)
+            alpha, gamma, kappa = a_lim, g_lim, k_lim
+            lowload = minimum(Fz / c.FZMIN, 1.0)                # [T] below FZMIN
+            Fz_mz = (u_fz > 0.0) * maximum(Fz, c.FZMIN)         # [T] Mz uses Fz >= FZMIN
+        else:
+            smooth, lowload, Fz, Fz_mz, flags = 1.0, 1.0, u_fz, u_fz, 0 * u_fz
+        dirn = sgn1(vx)                                         # offsets turn with travel
+
+        # ---- basic quantities [P] 4.E1-4.E8 ------------------------------------------
+        Fz0p = c.FZ0P
+        dfz = (Fz - Fz0p) / Fz0p                                # 4.E2a
+        Vsy = tan(alpha) * ax                                   # 4.E3 (alpha* = alpha)
+        Vs = sqrt((kappa * ax) ** 2 + Vsy ** 2)                 # 4.E5, 3.39
+        Vc = sqrt(vx * vx + Vsy * Vsy)
+        cos_ap = vx / (Vc + EPS)                                # 4.E6, 4.E6a: cos(alpha')
+        lmux = c.LMUX / (1.0 + c.LMUV * Vs / c.LONGVL)          # 4.E7 (4.E8 with A_mu = 1)
+        lmuy = c.LMUY / (1.0 + c.LMUV * Vs / c.LONGVL)
+        gx, gy, gz = gamma * c.LGAX, gamma * c.LGAY, gamma * c.LGAZ   # [A] scaled camber
+
+        # ---- pure longitudinal force Fx0 [P] 4.E9-4.E18 ------------------------------
+        Cx = c.CX                                               # 4.E11
+        mux = (c.PDX1 + c.PDX2 * dfz) * (1.0 - c.PDX3 * gx * gx) * lmux   # 4.E13
+        Dx = mux * Fz                                           # 4.E12
+        Kxk = kxk(c, Fz, dfz)                                   # 4.E15
+        Bx = Kxk / (Cx * Dx + EPS * sgn1(Dx))                   # 4.E16
+        SHx = (c.PHX1 + c.PHX2 * dfz) * c.LHX * smooth * dirn   # 4.E17
+        SVx = Fz * (c.PVX1 + c.PVX2 * dfz) * c.LVX * lmux * smooth * dirn  # 4.E18
+        kx = kappa + SHx                                        # 4.E10
+        Ex = minimum((c.PEX1 + c.PEX2 * dfz + c.PEX3 * dfz * dfz)
+                     * (1.0 - c.PEX4 * sign(kx)) * c.LEX, 1.0)  # 4.E14, Ex <= 1
+        bk = Bx * kx
+        Fx0 = Dx * sin(Cx * atan(bk - Ex * (bk - atan(bk)))) + SVx        # 4.E9
+
+        # ---- pure lateral force Fy0 [P] 4.E19-4.E30, MF 5.2 forms [A] ----------------
+        Kya = kya(c, Fz, gy)                                    # 4.E25 [A]
+        SHy = ((c.PHY1 + c.PHY2 * dfz) * c.LHY + c.PHY3 * gy) * smooth * dirn   # [A] S_Hy
+        SVy = (Fz * ((c.PVY1 + c.PVY2 * dfz) * c.LVY + (c.PVY3 + c.PVY4 * dfz) * gy)
+               * lmuy * smooth * dirn)                          # [A] S_Vy (4.E28-4.E29)
+        ay = alpha + SHy                                        # 4.E20
+        Cy = c.CY                                               # 4.E21
+        muy = (c.PDY1 + c.PDY2 * dfz) * (1.0 - c.PDY3 * gy * gy) * lmuy   # 4.E23
+        Dy = muy * Fz                                           # 4.E22
+        Ey = minimum((c.PEY1 + c.PEY2 * dfz) * (1.0 - (c.PEY3 + c.PEY4 * gy) * sign(ay))
+                     * c.LEY, 1.0)                              # 4.E24, Ey <= 1
+        By = Kya / (Cy * Dy + EPS * sgn1(Dy))                   # 4.E26
+        ba = By * ay
+        Fy0 = Dy * sin(Cy * atan(ba - Ey * (ba - atan(ba)))) + SVy        # 4.E19
+
+        # ---- aligning torque ingredients [P] 4.E31-4.E47 -----------------------------
+        Kyap = Kya + EPS * sgn1(Kya)                            # 4.E39
+        SHf = SHy + SVy / Kyap                                  # 4.E38
+        ar = alpha + SHf                                        # 4.E37
+        SHt = c.QHZ1 + c.QHZ2 * dfz + (c.QHZ3 + c.QHZ4 * dfz) * gz        # 4.E35
+        at = alpha + SHt                                        # 4.E34
+        Bt = ((c.QBZ1 + c.QBZ2 * dfz + c.QBZ3 * dfz * dfz)
+              * (1.0 + c.QBZ4 * gz + c.QBZ5 * fabs(gz)) * c.LKY / lmuy)   # 4.E40 [A]
+        Ct = c.QCZ1                                             # 4.E41
+        Dt = (Fz_mz * (c.QDZ1 + c.QDZ2 * dfz) * (1.0 + c.QDZ3 * gz + c.QDZ4 * gz * gz)
+              * c.DT_SCALE)                                     # 4.E42 [A]
+        Et = minimum((c.QEZ1 + c.QEZ2 * dfz + c.QEZ3 * dfz * dfz)
+                     * (1.0 + (c.QEZ4 + c.QEZ5 * gz) * (2.0 / PI) * atan(Bt * Ct * at)),
+                     1.0)                                       # 4.E44, Et <= 1
+        Br = c.QBZ9 * c.LKY / lmuy + c.QBZ10 * By * Cy          # 4.E45
+        Dr = (Fz_mz * c.UNLOADED_RADIUS * ((c.QDZ6 + c.QDZ7 * dfz) * c.LRES
+                                           + (c.QDZ8 + c.QDZ9 * dfz) * gz)
+              * lmuy * sign(vx) * cos(alpha))                   # 4.E47 [A]
+
+        # ---- combined slip [P] 4.E50-4.E67, or uncombined (USE_MODE 3) ---------------
+        if c.combined:
+            Bxa = c.RBX1 * c.LXAL / sqrt(1.0 + (c.RBX2 * kappa) ** 2)   # 4.E54
+            Cxa = c.RCX1                                        # 4.E55
+            Exa = minimum(c.REX1 + c.REX2 * dfz, 1.0)           # 4.E56
+            SHxa = c.RHX1                                       # 4.E57
+            as_ = alpha + SHxa                                  # 4.E53
+            b0, b1 = Bxa * SHxa, Bxa * as_
+            Gxa = (cos(Cxa * atan(b1 - Exa * (b1 - atan(b1))))
+                   / cos(Cxa * atan(b0 - Exa * (b0 - atan(b0)))))          # 4.E51-4.E52
+            Fx = Gxa * Fx0                                      # 4.E50
+            DVyk = (muy * Fz * (c.RVY1 + c.RVY2 * dfz + c.RVY3 * gy)
+                    / sqrt(1.0 + (c.RVY4 * alpha) ** 2))        # 4.E67
+            SVyk = DVyk * sin(c.RVY5 * atan(c.RVY6 * kappa)) * c.LVYKA * smooth   # 4.E66
+            Byk = c.RBY1 * c.LYKA / sqrt(1.0 + (c.RBY2 * (alpha - c.RBY3)) ** 2)  # 4.E62
+            Cyk = c.RCY1                                        # 4.E63
+            Eyk = minimum(c.REY1 + c.REY2 * dfz, 1.0)           # 4.E64
+            SHyk = c.RHY1 + c.RHY2 * dfz                        # 4.E65
+            ks = kappa + SHyk                                   # 4.E61
+            b0, b1 = Byk * SHyk, Byk * ks
+            Gyk = (cos(Cyk * atan(b1 - Eyk * (b1 - atan(b1))))
+                   / cos(Cyk * atan(b0 - Eyk * (b0 - atan(b0)))))          # 4.E59-4.E60
+            Fy = Gyk * Fy0 + SVyk                               # 4.E58
+            kk = (Kxk / Kyap) ** 2 * kappa * kappa
+            ar_eq = atan(sqrt(tan(ar) ** 2 + kk)) * sign(ar)    # 4.E78
+            at_eq = atan(sqrt(tan(at) ** 2 + kk)) * sign(at)    # 4.E77
+            s_arm = (c.UNLOADED_RADIUS * (c.SSZ1 + c.SSZ2 * (Fy / Fz0p)
+                                          + (c.SSZ3 + c.SSZ4 * dfz) * gz) * c.LS)  # 4.E76
+        else:
+            Fx, Fy, SVyk, ar_eq, at_eq, s_arm = Fx0, Fy0, 0.0, ar, at, 0.0
+        bt = Bt * at_eq
+        t = Dt * cos(Ct * atan(bt - Et * (bt - atan(bt)))) * cos_ap * smooth  # 4.E73
+        Mzr = Dr * smooth / sqrt(1.0 + (Br * ar_eq) ** 2)       # 4.E75 (Cr = 1, 4.E46)
+        Fx = Fx * c.on_x
+        Fy = Fy * c.on_y
+        Mz = (-t * (Fy - SVyk * c.on_y) + Mzr + s_arm * Fx) * c.on_y       # [A] Mz, F'y
+
+        # ---- overturning and rolling resistance moments ------------------------------
+        Fz0 = c.FNOMIN
+        Fz_mx = Fz * lowload * lowload                          # [T] below FZMIN
+        mx = c.QSX1 * c.LVMX - c.QSX2 * gamma + c.QSX3 * Fy / Fz0        # [A] Mx
+        if c.MX_EXTENDED:                                       # QSX4..QSX11 terms [A], [T]
+            mx = (mx + c.QSX4 * cos(c.QSX5 * atan((c.QSX6 * Fz_mx / Fz0) ** 2))
+                  * sin(c.QSX7 * gamma + c.QSX8 * atan(c.QSX9 * Fy / Fz0))
+                  + c.QSX10 * atan(c.QSX11 * Fz_mx / Fz0) * gamma)
+        Mx = c.UNLOADED_RADIUS * Fz_mx * c.LMX * mx * c.on_y
+        # effective rolling radius [A]; spin from kinematics unless given
+        rho_term = (c.FNOMIN / c.VERTICAL_STIFFNESS) * (
+            c.DREFF * atan(c.BREFF * u_fz / c.FNOMIN) + c.FREFF * u_fz / c.FNOMIN)
+        v_roll = vx + u_kappa * ax                              # omega * Re, report eq. 1
+        Re = c.UNLOADED_RADIUS * c.Q_RE0 - rho_term
+        if c.Q_V1 != 0.0:
+            w = v_roll / Re if omega is None else omega
+            Re = c.UNLOADED_RADIUS * (c.Q_RE0 + c.Q_V1 * (w * c.UNLOADED_RADIUS / c.LONGVL) ** 2
+                                      ) - rho_term
+        if omega is not None:
+            v_roll = omega * Re
+        vv = vx / c.LONGVL
+        # [T] rolling-direction ramp: sin(pi/2 * v_roll/VXLOW), exactly +-1 beyond VXLOW
+        ramp = clip(v_roll * c.INV_VXLOW, -1.0, 1.0)
+        if xp.any(fabs(ramp) < 1.0):
+            ramp = sin(0.5 * PI * ramp)
+        My = (-c.UNLOADED_RADIUS * Fz * lowload * c.LMY
+              * (c.QSY1 + c.QSY2 * Fx / Fz0 + c.QSY3 * fabs(vv) + c.QSY4 * vv ** 4)
+              * ramp) * c.on_x                                  # [A] My
+        return MFResult(Fx, s * Fy, s * Mx, My, s * Mz, Fz, kappa, s * alpha, s * gamma, Kxk,
+                        Kya, mux, muy, t, Mzr, Re, flags)
+
+    return evaluate, kxk, kya
+
+
+class _Scalar:
+    sin, cos, tan, atan, exp, sqrt, fabs = (math.sin, math.cos, math.tan, math.atan, math.exp,
+                                            math.sqrt, abs)
+    minimum, maximum, any = min, max, bool
+
+    @staticmethod
+    def sign(x):
+        return (x > 0.0) - (x < 0.0)
+
+    sgn1 = staticmethod(partial(math.copysign, 1.0))
+
+    @staticmethod
+    def clip(x, lo, hi):
+        return lo if x < lo else (hi if x > hi else x)
+
+
+class _Array:
+    sin, cos, tan, atan, exp, sqrt, fabs = (np.sin, np.cos, np.tan, np.arctan, np.exp, np.sqrt,
+                                            np.abs)
+    minimum, maximum, sign, any = np.minimum, np.maximum, np.sign, np.any
+    sgn1 = staticmethod(partial(np.copysign, 1.0))
+
+    @staticmethod
+    def clip(x, lo, hi):
+        return np.minimum(np.maximum(x, lo), hi)
+
+
+_evaluate_scalar, slip_stiffness_x, cornering_stiffness = _build(_Scalar)
+_evaluate_array, _, _ = _build(_Array)
+
+
+def evaluate(c: Coefficients, fz: float, kappa: float, alpha: float, gamma: float, vx: float,
+             omega: float | None = None, limits: bool = True) -> MFResult:
+    """Steady-state forces and moments for one wheel (Python floats in, floats out).
+
+    Parameters: ``c`` from :class:`Coefficients`; ``fz`` [N]; ``kappa`` [-]; ``alpha``,
+    ``gamma`` [rad]; ``vx`` [m/s]; ``omega`` wheel spin [rad/s] (optional: only the rolling
+    resistance sign ramp and speed-dependent rolling radius use it; default from kappa).
+    """
+    return _evaluate_scalar(c, float(fz), float(kappa), float(alpha), float(gamma), float(vx),
+                            None if omega is None else float(omega), limits)
+
+
+def evaluate_array(c: Coefficients, fz, kappa, alpha, gamma, vx, omega=None,
+                   limits: bool = True) -> MFResult:
+    """:func:`evaluate` over numpy arrays (broadcast together); returns arrays.
+
+    Large inputs are evaluated in cache-sized chunks on a small thread pool: numpy releases
+    the GIL in its loops, so this uses every core. The result does not depend on chunking.
+    """
+    arrs = [np.ascontiguousarray(a, dtype=float).ravel() for a in
+            np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (fz, kappa, alpha,
+                                                                       gamma, vx)))]
+    shape = np.broadcast_shapes(*(np.shape(a) for a in (fz, kappa, alpha, gamma, vx)))
+    om = None if omega is None else np.broadcast_to(np.asarray(omega, float), shape).ravel()
+    n = arrs[0].size
+    out = [np.empty(n) for _ in MFResult._fields]
+
+    def run(start: int) -> None:
+        sl = slice(start, min(start + _CHUNK, n))
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            res = _evaluate_array(c, *(a[sl] for a in arrs),
+                                  omega=None if om is None else om[sl], limits=limits)
+        for dst, src in zip(out, res):
+            dst[sl] = src
+
+    starts = range(0, n, _CHUNK)
+    if n > 2 * _CHUNK and _WORKERS > 1:
+        list(_pool().map(run, starts))
+    else:
+        for start in starts:
+            run(start)
+    flags = out[-1].astype(np.int64)
+    return MFResult(*(o.reshape(shape) for o in out[:-1]), flags.reshape(shape))
+
+
+# Points per chunk. Every temporary is then 120 kB, below glibc's 128 kB mmap threshold, so
+# it comes from the heap instead of fresh page-faulted pages (measured here: 32768 points,
+# 256 kB temporaries, ran at half the speed of 15000).
+_CHUNK = 15000
+_WORKERS = min(4, os.cpu_count() or 1)
+_POOL = None
+
+
+def _pool():
+    global _POOL
+    if _POOL is None:
+        _POOL = ThreadPoolExecutor(_WORKERS, thread_name_prefix="magic_formula")
+    return _POOL
