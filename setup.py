@@ -26,6 +26,7 @@ setup(
     entry_points={
         "console_scripts": [
             "tire-eval = tire_model.eval:main",
+            "tire-rig = tire_model.rig:main",
         ],
     },
 )

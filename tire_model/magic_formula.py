@@ -102,7 +102,18 @@ def _build(xp):
         u = Fz / (c.PKY2 * c.FZ0P)                              # sin(2 atan u) = 2u/(1+u^2)
         return c.PKY1 * c.FZ0P * (2.0 * u / (1.0 + u * u)) * (1.0 - c.PKY3 * fabs(gy)) * c.LKY
 
-    def evaluate(c: Coefficients, fz, kappa, alpha, gamma, vx, omega=None, limits=True):
+    def rolling_radius(c: Coefficients, fz, omega):
+        """Effective rolling radius R_e [m] [A]; ``omega`` [rad/s] matters only if Q_V1 != 0."""
+        rho_term = (c.FNOMIN / c.VERTICAL_STIFFNESS) * (
+            c.DREFF * atan(c.BREFF * fz / c.FNOMIN) + c.FREFF * fz / c.FNOMIN)
+        r_omega = c.UNLOADED_RADIUS * c.Q_RE0
+        if c.Q_V1 != 0.0:
+            r_omega = c.UNLOADED_RADIUS * (c.Q_RE0 + c.Q_V1 * (omega * c.UNLOADED_RADIUS
+                                                               / c.LONGVL) ** 2)
+        return r_omega - rho_term
+
+    def evaluate(c: Coefficients, fz, kappa, alpha, gamma, vx, omega=None, limits=True,
+                 reduce_slips=True):
         s = c.side
         alpha = s * alpha                                       # mirrored tyre: y -> -y
         gamma = s * gamma
@@ -115,8 +126,9 @@ def _build(xp):
             lin = minimum(ax * c.INV_VXLOW, 1.0)                # linear ramp 0..1 below VXLOW
             # [T] 1 - W_vlow; exactly 1.0 where lin == 1, so skipped when no point is slow
             smooth = 0.5 * (1.0 - cos(PI * lin)) if xp.any(lin < 1.0) else 1.0
-            kappa = kappa * lin
-            alpha = alpha * minimum((1.0 + fabs(tan(alpha))) * ax * c.INV_VXLOW, 1.0)
+            if reduce_slips:   # steady state only: kinematic slips are undefined at rest
+                kappa = kappa * lin
+                alpha = alpha * minimum((1.0 + fabs(tan(alpha))) * ax * c.INV_VXLOW, 1.0)
             a_lim = clip(alpha, c.ALPMIN, c.ALPMAX)
             g_lim = clip(gamma, c.CAMMIN, c.CAMMAX)
             k_lim = clip(kappa, c.KPUMIN, c.KPUMAX)
@@ -236,16 +248,14 @@ def _build(xp):
                   * sin(c.QSX7 * gamma + c.QSX8 * atan(c.QSX9 * Fy / Fz0))
                   + c.QSX10 * atan(c.QSX11 * Fz_mx / Fz0) * gamma)
         Mx = c.UNLOADED_RADIUS * Fz_mx * c.LMX * mx * c.on_y
-        # effective rolling radius [A]; spin from kinematics unless given
-        rho_term = (c.FNOMIN / c.VERTICAL_STIFFNESS) * (
-            c.DREFF * atan(c.BREFF * u_fz / c.FNOMIN) + c.FREFF * u_fz / c.FNOMIN)
-        v_roll = vx + u_kappa * ax                              # omega * Re, report eq. 1
-        Re = c.UNLOADED_RADIUS * c.Q_RE0 - rho_term
-        if c.Q_V1 != 0.0:
-            w = v_roll / Re if omega is None else omega
-            Re = c.UNLOADED_RADIUS * (c.Q_RE0 + c.Q_V1 * (w * c.UNLOADED_RADIUS / c.LONGVL) ** 2
-                                      ) - rho_term
-        if omega is not None:
+        # effective rolling radius; spin from the slip (report eq. 1) unless given
+        v_roll = vx + u_kappa * ax                              # omega * Re
+        if omega is None:
+            Re = rolling_radius(c, u_fz, 0.0)
+            if c.Q_V1 != 0.0:                                   # one fixed-point pass
+                Re = rolling_radius(c, u_fz, v_roll / Re)
+        else:
+            Re = rolling_radius(c, u_fz, omega)
             v_roll = omega * Re
         vv = vx / c.LONGVL
         # [T] rolling-direction ramp: sin(pi/2 * v_roll/VXLOW), exactly +-1 beyond VXLOW
@@ -258,7 +268,7 @@ def _build(xp):
         return MFResult(Fx, s * Fy, s * Mx, My, s * Mz, Fz, kappa, s * alpha, s * gamma, Kxk,
                         Kya, mux, muy, t, Mzr, Re, flags)
 
-    return evaluate, kxk, kya
+    return evaluate, kxk, kya, rolling_radius
 
 
 class _Scalar:
@@ -288,20 +298,25 @@ class _Array:
         return np.minimum(np.maximum(x, lo), hi)
 
 
-_evaluate_scalar, slip_stiffness_x, cornering_stiffness = _build(_Scalar)
-_evaluate_array, _, _ = _build(_Array)
+_evaluate_scalar, slip_stiffness_x, cornering_stiffness, effective_rolling_radius = (
+    _build(_Scalar))
+_evaluate_array = _build(_Array)[0]
 
 
 def evaluate(c: Coefficients, fz: float, kappa: float, alpha: float, gamma: float, vx: float,
-             omega: float | None = None, limits: bool = True) -> MFResult:
+             omega: float | None = None, limits: bool = True,
+             reduce_slips: bool = True) -> MFResult:
     """Steady-state forces and moments for one wheel (Python floats in, floats out).
 
     Parameters: ``c`` from :class:`Coefficients`; ``fz`` [N]; ``kappa`` [-]; ``alpha``,
     ``gamma`` [rad]; ``vx`` [m/s]; ``omega`` wheel spin [rad/s] (optional: only the rolling
     resistance sign ramp and speed-dependent rolling radius use it; default from kappa).
+    ``limits`` saturates inputs to the file's ranges; ``reduce_slips`` also fades kappa and
+    alpha below VXLOW (the steady-state low-speed model [T]; the transient model turns it
+    off because its deflection states already handle standstill).
     """
     return _evaluate_scalar(c, float(fz), float(kappa), float(alpha), float(gamma), float(vx),
-                            None if omega is None else float(omega), limits)
+                            None if omega is None else float(omega), limits, reduce_slips)
 
 
 def evaluate_array(c: Coefficients, fz, kappa, alpha, gamma, vx, omega=None,
