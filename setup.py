@@ -27,6 +27,8 @@ setup(
         "console_scripts": [
             "tire-eval = tire_model.eval:main",
             "tire-rig = tire_model.rig:main",
+            "tire_node = tire_model.node:main",
+            "tire-demo = tire_model.demo:main",
         ],
     },
 )

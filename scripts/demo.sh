@@ -3,7 +3,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
-mkdir -p out/demo
-.venv/bin/tire-rig lateral --tir default_car.tir --out out/demo
-.venv/bin/tire-rig combined --tir default_car.tir --out out/demo
-echo "demo: CSV and PNG figures in out/demo/"
+# tire_node with the shipped four-wheel config, driven over ROS 2 by the report's pure
+# lateral maneuver; CSV and PNG of the wrenches it served go to out/demo/.
+.venv/bin/tire-demo --out out/demo

@@ -38,7 +38,8 @@ def test_heading_and_yaw():
     cs = K.contact_from_wheel([0, 0, 0.3], R, v, w, 0.31)
     assert cs.vx == pytest.approx(8.0) and cs.vy == pytest.approx(0.0, abs=1e-12)
     assert cs.yaw_rate == pytest.approx(0.4)
-    np.testing.assert_allclose(cs.rotation[:, 0], [math.cos(yaw), math.sin(yaw), 0], atol=1e-15)
+    np.testing.assert_allclose(np.array(cs.rotation)[:, 0], [math.cos(yaw), math.sin(yaw), 0],
+                               atol=1e-15)
 
 
 def test_camber_is_right_hand_about_contact_x():

@@ -37,3 +37,35 @@ def side_sign(tyreside: str, mounted_side: str | None, use_mode_mirrored: bool =
     if file_side in ("LEFT", "RIGHT") and file_side.lower() != side:
         sign = -sign
     return sign
+
+
+def quat_to_matrix(x: float, y: float, z: float, w: float, tol: float = 1e-3):
+    """3x3 rotation (nested tuples, rows) of a unit quaternion; ValueError if not unit.
+
+    ``tol`` is the accepted deviation of the norm from 1 (messages carry rounding error);
+    within it the quaternion is normalised.
+    """
+    n2 = x * x + y * y + z * z + w * w
+    if not abs(n2 - 1.0) <= 2.0 * tol:          # also catches NaN
+        raise ValueError(f"orientation quaternion has norm {n2 ** 0.5:.6g}, not 1")
+    s = 2.0 / n2
+    xx, yy, zz = x * x * s, y * y * s, z * z * s
+    xy, xz, yz = x * y * s, x * z * s, y * z * s
+    wx, wy, wz = w * x * s, w * y * s, w * z * s
+    return ((1.0 - yy - zz, xy - wz, xz + wy),
+            (xy + wz, 1.0 - xx - zz, yz - wx),
+            (xz - wy, yz + wx, 1.0 - xx - yy))
+
+
+def rotate(R, v):
+    """R @ v for a 3x3 (rows) and a 3-vector, in plain floats."""
+    return (R[0][0] * v[0] + R[0][1] * v[1] + R[0][2] * v[2],
+            R[1][0] * v[0] + R[1][1] * v[1] + R[1][2] * v[2],
+            R[2][0] * v[0] + R[2][1] * v[1] + R[2][2] * v[2])
+
+
+def rotate_t(R, v):
+    """R.T @ v (the inverse rotation)."""
+    return (R[0][0] * v[0] + R[1][0] * v[1] + R[2][0] * v[2],
+            R[0][1] * v[0] + R[1][1] * v[1] + R[2][1] * v[2],
+            R[0][2] * v[0] + R[1][2] * v[1] + R[2][2] * v[2])

@@ -11,9 +11,7 @@ plus the contact frame for reducing the wrench to the wheel centre.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
-
-import numpy as np
+from dataclasses import dataclass
 
 
 @dataclass
@@ -33,7 +31,7 @@ class ContactState:
     penetration_rate: float = 0.0
     # Contact frame in world coordinates (columns x_c, y_c, z_c) and the vector from the
     # wheel centre to C in contact-frame coordinates; identity / straight down by default.
-    rotation: np.ndarray = field(default_factory=lambda: np.eye(3))
+    rotation: tuple = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
     centre_to_contact: tuple[float, float, float] | None = None
 
     def slip_velocity_x(self, re: float) -> float:
@@ -93,7 +91,7 @@ def contact_from_wheel(position, rotation, velocity, angular_velocity, unloaded_
     reach = (pz - road_height) / uz             # centre to road along the wheel plane
     dx, dy, dz = -reach * ux, -reach * uy, -reach * uz   # centre -> contact point, world
     omega = wx * ex + wy * ey + wz * ez
-    rotation_c = np.array([[xcx, ycx, 0.0], [xcy, ycy, 0.0], [0.0, 0.0, 1.0]])
+    rotation_c = ((xcx, ycx, 0.0), (xcy, ycy, 0.0), (0.0, 0.0, 1.0))
     return ContactState(
         vx=vx_w * xcx + vy_w * xcy, vy=vx_w * ycx + vy_w * ycy, omega=omega, gamma=gamma,
         yaw_rate=wz - omega * sin_g,            # carrier yaw: body rate less the spin part

@@ -36,8 +36,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
-import numpy as np
-
 from . import frames, magic_formula as mf, relaxation
 from .kinematics import ContactState, kinematic_slips, spin_slip_rate_term
 from .parameters import TireParameters
@@ -90,7 +88,7 @@ class TireOutput:
     re: float             # effective rolling radius [m]
     flags: int            # TIRE_FLAGS bits
     moment_centre: tuple[float, float, float]   # moment about the wheel centre, contact axes
-    rotation: np.ndarray  # world-from-contact rotation (columns x_c, y_c, z_c)
+    rotation: tuple       # world-from-contact rotation, rows (columns are x_c, y_c, z_c)
 
     @property
     def force(self) -> tuple[float, float, float]:

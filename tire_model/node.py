@@ -1,0 +1,375 @@
+"""``tire_node``: serve Magic Formula tyre wrenches for N wheels on a fixed-rate timer.
+
+A thin rclpy adapter around :class:`tire_model.service.TireService`: it converts messages,
+owns the timer and publishes. Topics, frames, parameters and QoS: README "ROS 2 node".
+"""
+from __future__ import annotations
+
+import math
+import signal
+import sys
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import (FloatingPointRange, ParameterDescriptor, ParameterType,
+                                SetParametersResult)
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+
+from . import parameters
+from .service import TireService, sample_from_wheel_state, wheel_frame_wrench
+from .tir_reader import TirError
+from .transient import TIRE_FLAGS, Tire
+
+DEFAULT_WHEELS = ["front_left", "front_right", "rear_left", "rear_right"]
+# Order of the values in wheels/<w>/slip (Float64MultiArray); also its layout label.
+SLIP_FIELDS = ("t", "kappa", "alpha", "kappa_t", "alpha_t", "gamma_t", "phi_t", "fz",
+               "sigma_kappa", "sigma_alpha", "vx", "vy", "omega", "re", "flags")
+MODELS = ("transient", "steady")
+LOAD_SOURCES = ("deflection", "topic")
+RELAXATION = ("pac2002", "pacejka")
+RELIABILITY = ("best_effort", "reliable")
+RUNTIME = {"model", "friction_scale", "road_height", "input_timeout_s", "rate_hz"}
+
+
+class ConfigError(ValueError):
+    """An invalid parameter: the message names it."""
+
+
+def _flag_names(bits: int) -> str:
+    return ",".join(k for k, v in TIRE_FLAGS.items() if bits & v) or "none"
+
+
+class TireNode(Node):
+    """See the module docstring and the README."""
+
+    def __init__(self, **kwargs):
+        super().__init__("tire_node", **kwargs)
+        self._declare()
+        self.wheel_names = list(self.get_parameter("wheels").value)
+        if not self.wheel_names or len(set(self.wheel_names)) != len(self.wheel_names):
+            raise ConfigError(f"parameter 'wheels' must be distinct non-empty names, is "
+                              f"{self.wheel_names}")
+        self.wheel_cfg = {}
+        for w in self.wheel_names:
+            self.wheel_cfg[w] = self._declare_wheel(w)
+        self._params = {}
+        self.service = self._build_service()
+        self.stats = {w: {"received": 0, "rejected": 0, "reason": "", "limited": 0}
+                      for w in self.wheel_names}
+        self.late_ticks = 0
+        self.ticks = 0
+        self.clock_jumps = 0
+        self._last_tick_ns: int | None = None
+        self._load = {w: None for w in self.wheel_names}
+
+        reliability = (ReliabilityPolicy.RELIABLE if self._p("input_reliability") == "reliable"
+                       else ReliabilityPolicy.BEST_EFFORT)
+        in_qos = QoSProfile(depth=50, reliability=reliability, history=HistoryPolicy.KEEP_LAST)
+        out_qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        self.pub = {}
+        for w in self.wheel_names:
+            self.create_subscription(Odometry, f"wheels/{w}/state",
+                                     lambda m, w=w: self._on_state(w, m), in_qos)
+            if self._p("load_source") == "topic":
+                self.create_subscription(WrenchStamped, f"wheels/{w}/load",
+                                         lambda m, w=w: self._on_load(w, m), in_qos)
+            self.pub[w] = (self.create_publisher(WrenchStamped, f"wheels/{w}/wrench", out_qos),
+                           self.create_publisher(WrenchStamped, f"wheels/{w}/contact_wrench",
+                                                 out_qos),
+                           self.create_publisher(Float64MultiArray, f"wheels/{w}/slip",
+                                                 out_qos))
+        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", out_qos)
+        self.timer = self.create_timer(1.0 / self._p("rate_hz"), self._tick)
+        self.diag_timer = self.create_timer(1.0, self._publish_diagnostics)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.get_logger().info(
+            f"serving {len(self.wheel_names)} wheels at {self._p('rate_hz'):g} Hz, substep "
+            f"{self.service.substep_s * 1e3:g} ms, model {self._p('model')}, load from "
+            f"{self._p('load_source')}")
+
+    # --- parameters ----------------------------------------------------------------------
+    def _declare(self):
+        def d(name, value, desc, lo=None, hi=None, read_only=True, choices=None):
+            kind = {float: ParameterType.PARAMETER_DOUBLE, str: ParameterType.PARAMETER_STRING,
+                    list: ParameterType.PARAMETER_STRING_ARRAY}[type(value)]
+            text = desc + (f" (one of: {', '.join(choices)})" if choices else "")
+            descr = ParameterDescriptor(description=text, type=kind, read_only=read_only)
+            if lo is not None:
+                descr.floating_point_range = [FloatingPointRange(from_value=lo, to_value=hi)]
+            try:
+                self.declare_parameter(name, value, descr)
+            except Exception as exc:   # rclpy raises several types; all mean a bad value
+                raise ConfigError(f"parameter '{name}': {exc}") from None
+            if choices and self.get_parameter(name).value not in choices:
+                raise ConfigError(f"parameter '{name}' is {self.get_parameter(name).value!r}; "
+                                  f"expected one of {', '.join(choices)}")
+        d("wheels", DEFAULT_WHEELS, "wheel names; topics are wheels/<name>/...")
+        d("rate_hz", 100.0, "timer rate [Hz] (a double: write 100.0)", 1.0, 10000.0, False)
+        d("substep_s", 0.001, "model substep [s]", 1e-5, 0.1)
+        d("model", "transient", "tyre model", read_only=False, choices=MODELS)
+        d("relaxation", "pac2002", "relaxation lengths: report eq. 26-27 or 28-29",
+          choices=RELAXATION)
+        d("carcass_stiffness_x", 0.0, "C_Fx [N/m] for relaxation 'pacejka'", 0.0, 1e9)
+        d("carcass_stiffness_y", 0.0, "C_Fy [N/m] for relaxation 'pacejka'", 0.0, 1e9)
+        d("road_height", 0.0, "height of the flat road in the world frame [m]", -1e4, 1e4,
+          False)
+        d("friction_scale", 1.0, "multiplies LMUX and LMUY", 0.01, 10.0, False)
+        d("input_timeout_s", 0.5, "input older than this is stale [s]", 0.001, 3600.0, False)
+        d("max_catchup_s", 1.0, "a clock jump forward beyond this resets the tyres [s]",
+          0.001, 3600.0)
+        d("load_source", "deflection", "vertical load: from the wheel pose over the road, or "
+          "prescribed on wheels/<w>/load", choices=LOAD_SOURCES)
+        d("world_frame", "odom", "frame_id the wheel states must be given in")
+        d("input_reliability", "best_effort", "QoS reliability of the subscriptions",
+          choices=RELIABILITY)
+        d("executor", "events", "rclpy executor", choices=("events", "single_threaded"))
+
+    def _declare_wheel(self, w: str) -> dict:
+        side_default = "left" if "left" in w else ("right" if "right" in w else "")
+        for key, value, desc in (
+                ("tir", "default_car.tir", "path of the .tir file, or a shipped file's name"),
+                ("side", side_default, "mounted side: left, right, or empty for 'as the file'"),
+                ("frame", w, "child_frame_id of the wheel state (y axis = spin axis)")):
+            name = f"{w}.{key}"
+            self.declare_parameter(name, value, ParameterDescriptor(
+                description=desc, type=ParameterType.PARAMETER_STRING, read_only=True))
+        side = self.get_parameter(f"{w}.side").value
+        if side not in ("left", "right", ""):
+            raise ConfigError(f"parameter '{w}.side' is {side!r}; expected left, right or ''")
+        return {"tir": self.get_parameter(f"{w}.tir").value, "side": side or None,
+                "frame": self.get_parameter(f"{w}.frame").value}
+
+    def _p(self, name):
+        return self._params.get(name, self.get_parameter(name).value)
+
+    def _make_tire(self, w: str, params: parameters.TireParameters) -> Tire:
+        form = self._p("relaxation")
+        cfx, cfy = self._p("carcass_stiffness_x"), self._p("carcass_stiffness_y")
+        try:
+            return Tire(params, model=self._p("model"), relaxation_form=form,
+                        c_fx=cfx or None, c_fy=cfy or None, side=self.wheel_cfg[w]["side"],
+                        friction_scale=self._p("friction_scale"))
+        except ValueError as exc:
+            raise ConfigError(f"wheel {w}: {exc}") from None
+
+    def _build_service(self) -> TireService:
+        self.tir = {}
+        for w, cfg in self.wheel_cfg.items():
+            path = parameters.resolve(cfg["tir"])          # TirError names the file
+            self.tir[w] = parameters.load(path)
+            for warning in self.tir[w].warnings:
+                self.get_logger().warning(warning)
+        tires = {w: self._make_tire(w, self.tir[w]) for w in self.wheel_names}
+        return TireService(tires, self._p("substep_s"), self._p("input_timeout_s"),
+                           self._p("max_catchup_s"))
+
+    def _on_set_parameters(self, params) -> SetParametersResult:
+        new = {}
+        for p in params:
+            if p.name not in RUNTIME:
+                continue
+            v = p.value
+            if p.name == "model" and v not in MODELS:
+                return SetParametersResult(successful=False,
+                                           reason=f"model must be one of {MODELS}, not {v!r}")
+            if p.name != "model" and not (isinstance(v, float) and math.isfinite(v)):
+                return SetParametersResult(successful=False,
+                                           reason=f"{p.name} must be a finite double, not {v!r}")
+            new[p.name] = v
+        if not new:
+            return SetParametersResult(successful=True)
+        old = dict(self._params)
+        self._params.update(new)
+        try:
+            if {"model", "friction_scale"} & set(new):
+                tires = {w: self._make_tire(w, self.tir[w]) for w in self.wheel_names}
+                for w, t in tires.items():     # new tyres, undeflected; inputs are kept
+                    self.service.wheels[w].tire = t
+                self.service.reset()
+            if "input_timeout_s" in new:
+                self.service.timeout_ns = int(new["input_timeout_s"] * 1e9)
+            if "rate_hz" in new:
+                self.timer.cancel()
+                self.timer = self.create_timer(1.0 / new["rate_hz"], self._tick)
+        except ConfigError as exc:
+            self._params = old
+            return SetParametersResult(successful=False, reason=str(exc))
+        self.get_logger().info(f"parameters changed: {new}")
+        return SetParametersResult(successful=True)
+
+    # --- inputs --------------------------------------------------------------------------
+    def _reject(self, w: str, reason: str) -> None:
+        st = self.stats[w]
+        st["rejected"] += 1
+        st["reason"] = reason
+        if st["rejected"] == 1 or st["rejected"] % 1000 == 0:
+            self.get_logger().warning(f"wheel {w}: input rejected ({st['rejected']} so far): "
+                                      f"{reason}")
+
+    def _on_load(self, w: str, msg: WrenchStamped) -> None:
+        fz = msg.wrench.force.z
+        if not (math.isfinite(fz) and fz >= 0.0):
+            self._reject(w, f"prescribed load {fz!r} is not a finite non-negative force")
+            return
+        self._load[w] = fz
+
+    def _on_state(self, w: str, msg: Odometry) -> None:
+        self.stats[w]["received"] += 1
+        cfg = self.wheel_cfg[w]
+        if msg.header.frame_id != self._p("world_frame"):
+            return self._reject(w, f"header.frame_id {msg.header.frame_id!r} is not the world "
+                                   f"frame {self._p('world_frame')!r}")
+        if msg.child_frame_id != cfg["frame"]:
+            return self._reject(w, f"child_frame_id {msg.child_frame_id!r} is not "
+                                   f"{cfg['frame']!r}")
+        fz = None
+        if self._p("load_source") == "topic":
+            if self._load[w] is None:
+                return self._reject(w, f"no prescribed load received yet on wheels/{w}/load")
+            fz = self._load[w]
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        v, a = msg.twist.twist.linear, msg.twist.twist.angular
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        try:
+            sample = sample_from_wheel_state(stamp, (p.x, p.y, p.z), (q.x, q.y, q.z, q.w),
+                                             (v.x, v.y, v.z), (a.x, a.y, a.z),
+                                             self.tir[w].UNLOADED_RADIUS,
+                                             self._p("road_height"), fz)
+        except ValueError as exc:
+            return self._reject(w, str(exc))
+        self.service.add_sample(w, sample)
+
+    # --- timer ---------------------------------------------------------------------------
+    def _tick(self) -> None:
+        now = self.get_clock().now().nanoseconds
+        self.ticks += 1
+        period = 1e9 / self._p("rate_hz")
+        if self._last_tick_ns is not None and now - self._last_tick_ns > 1.5 * period:
+            self.late_ticks += 1
+        self._last_tick_ns = now
+        n = self.service.advance_to(now)
+        if n < 0:
+            self.clock_jumps += 1
+            self.get_logger().warning("clock jumped (backwards, or forwards by more than "
+                                      "max_catchup_s): tyre states reset")
+            return
+        if n == 0:
+            return
+        stamp = self.service.model_ns
+        for w, ch in self.service.wheels.items():
+            if ch.output is not None and ch.steps:
+                self._publish(w, ch, stamp)
+
+    def _publish(self, w: str, ch, stamp_ns: int) -> None:
+        o, sample = ch.output, ch.sample
+        if o.flags & 31:
+            self.stats[w]["limited"] += 1
+        sec, nsec = divmod(stamp_ns, 1_000_000_000)
+        wrench_pub, contact_pub, slip_pub = self.pub[w]
+        # contact frame (ISO-W), about C
+        m = WrenchStamped()
+        m.header.stamp.sec, m.header.stamp.nanosec = sec, nsec
+        m.header.frame_id = f"{w}_contact"
+        f, t = m.wrench.force, m.wrench.torque
+        f.x, f.y, f.z = o.fx, o.fy, o.fz
+        t.x, t.y, t.z = o.mx, o.my, o.mz
+        contact_pub.publish(m)
+        fw, mw = wheel_frame_wrench(o, sample)     # about the wheel centre, wheel frame
+        m = WrenchStamped()
+        m.header.stamp.sec, m.header.stamp.nanosec = sec, nsec
+        m.header.frame_id = self.wheel_cfg[w]["frame"]
+        f, t = m.wrench.force, m.wrench.torque
+        f.x, f.y, f.z = fw
+        t.x, t.y, t.z = mw
+        wrench_pub.publish(m)
+        s = Float64MultiArray()
+        s.layout.dim = [MultiArrayDimension(label=",".join(SLIP_FIELDS), size=len(SLIP_FIELDS),
+                                            stride=len(SLIP_FIELDS))]
+        s.data = [stamp_ns * 1e-9, o.kappa, o.alpha, o.kappa_t, o.alpha_t, o.gamma_t, o.phi_t,
+                  o.fz, o.sigma_kappa, o.sigma_alpha, o.vx, o.vy, o.omega, o.re,
+                  float(o.flags)]
+        slip_pub.publish(s)
+
+    # --- diagnostics ---------------------------------------------------------------------
+    def _publish_diagnostics(self) -> None:
+        now = self.get_clock().now().nanoseconds
+        arr = DiagnosticArray()
+        arr.header.stamp = self.get_clock().now().to_msg()
+        for w, ch in self.service.wheels.items():
+            st = self.stats[w]
+            o = ch.output
+            level, msgs = DiagnosticStatus.OK, []
+            if not ch.samples and ch.output is None:
+                level, msgs = DiagnosticStatus.ERROR, ["no input received"]
+            elif self.service.is_stale(w, now):
+                level, msgs = DiagnosticStatus.WARN, ["stale input"]
+            if st["rejected"]:
+                level = max(level, DiagnosticStatus.WARN)
+                msgs.append(f"{st['rejected']} inputs rejected (last: {st['reason']})")
+            if o is not None and o.flags & TIRE_FLAGS["airborne"]:
+                level = max(level, DiagnosticStatus.WARN)
+                msgs.append("airborne")
+            if o is not None and o.flags & 31:
+                level = max(level, DiagnosticStatus.WARN)
+                msgs.append(f"input outside the .tir validity ranges ({_flag_names(o.flags & 31)})")
+            if self.late_ticks:
+                msgs.append(f"{self.late_ticks} late ticks")
+            values = {"received": st["received"], "rejected": st["rejected"],
+                      "limited_outputs": st["limited"], "late_ticks": self.late_ticks,
+                      "clock_jumps": self.clock_jumps, "model_steps": ch.steps,
+                      "ticks": self.ticks, "model_time": self.service.model_ns,
+                      "tir": self.tir[w].path}
+            if o is not None:
+                values.update(fz=f"{o.fz:.1f}", kappa=f"{o.kappa:.4f}", alpha=f"{o.alpha:.4f}",
+                              fx=f"{o.fx:.1f}", fy=f"{o.fy:.1f}", mz=f"{o.mz:.2f}",
+                              flags=_flag_names(o.flags))
+            arr.status.append(DiagnosticStatus(
+                level=level, name=f"tire_model: {w}", hardware_id=w,
+                message="; ".join(msgs) or "OK",
+                values=[KeyValue(key=k, value=str(v)) for k, v in values.items()]))
+        self.diag_pub.publish(arr)
+
+
+def main(argv: list[str] | None = None) -> int:
+    # Signals are ours, not rclpy's: a handler that shuts the context down mid-callback
+    # makes the callback fail; this one only asks the spin loop to stop between callbacks.
+    stop = []
+    rclpy.init(args=argv if argv is not None else sys.argv,
+               signal_handler_options=SignalHandlerOptions.NO)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda signum, frame: stop.append(signum))
+    try:
+        node = TireNode()
+    except (TirError, ConfigError) as exc:
+        print(f"tire_node: error: {exc}", file=sys.stderr)
+        rclpy.try_shutdown()
+        return 1
+    if node.get_parameter("executor").value == "events":
+        from rclpy.experimental import EventsExecutor
+        executor = EventsExecutor()
+    else:
+        executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        # EventsExecutor.spin() ignores signals: spin in slices and check the flag
+        while not stop and rclpy.ok():
+            executor.spin_once(timeout_sec=0.05)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if stop:
+            node.get_logger().info(f"{signal.Signals(stop[0]).name}: shutting down")
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
