@@ -58,7 +58,8 @@ class TireNode(Node):
         self.wheel_cfg = {}
         for w in self.wheel_names:
             self.wheel_cfg[w] = self._declare_wheel(w)
-        self._params = {}
+        # parameter values cached: get_parameter is too slow for per-message use
+        self._params = {name: self.get_parameter(name).value for name in self._declared}
         self.service = self._build_service()
         self.stats = {w: {"received": 0, "rejected": 0, "reason": "", "limited": 0}
                       for w in self.wheel_names}
@@ -67,6 +68,7 @@ class TireNode(Node):
         self.clock_jumps = 0
         self._last_tick_ns: int | None = None
         self._load = {w: None for w in self.wheel_names}
+        self._out_msgs = {}
 
         reliability = (ReliabilityPolicy.RELIABLE if self._p("input_reliability") == "reliable"
                        else ReliabilityPolicy.BEST_EFFORT)
@@ -95,7 +97,10 @@ class TireNode(Node):
 
     # --- parameters ----------------------------------------------------------------------
     def _declare(self):
+        self._declared = []
+
         def d(name, value, desc, lo=None, hi=None, read_only=True, choices=None):
+            self._declared.append(name)
             kind = {float: ParameterType.PARAMETER_DOUBLE, str: ParameterType.PARAMETER_STRING,
                     list: ParameterType.PARAMETER_STRING_ARRAY}[type(value)]
             text = desc + (f" (one of: {', '.join(choices)})" if choices else "")
@@ -146,7 +151,7 @@ class TireNode(Node):
                 "frame": self.get_parameter(f"{w}.frame").value}
 
     def _p(self, name):
-        return self._params.get(name, self.get_parameter(name).value)
+        return self._params[name]
 
     def _make_tire(self, w: str, params: parameters.TireParameters) -> Tire:
         form = self._p("relaxation")
@@ -266,35 +271,42 @@ class TireNode(Node):
             if ch.output is not None and ch.steps:
                 self._publish(w, ch, stamp)
 
+    def _messages(self, w: str):
+        """The three output messages of a wheel, built once and refilled every tick
+        (building a message costs about as much as publishing it)."""
+        if w not in self._out_msgs:
+            contact, centre, slip = WrenchStamped(), WrenchStamped(), Float64MultiArray()
+            contact.header.frame_id = f"{w}_contact"
+            centre.header.frame_id = self.wheel_cfg[w]["frame"]
+            slip.layout.dim = [MultiArrayDimension(label=",".join(SLIP_FIELDS),
+                                                   size=len(SLIP_FIELDS),
+                                                   stride=len(SLIP_FIELDS))]
+            self._out_msgs[w] = (centre, contact, slip)
+        return self._out_msgs[w]
+
     def _publish(self, w: str, ch, stamp_ns: int) -> None:
         o, sample = ch.output, ch.sample
         if o.flags & 31:
             self.stats[w]["limited"] += 1
         sec, nsec = divmod(stamp_ns, 1_000_000_000)
         wrench_pub, contact_pub, slip_pub = self.pub[w]
+        centre, contact, slip = self._messages(w)
         # contact frame (ISO-W), about C
-        m = WrenchStamped()
-        m.header.stamp.sec, m.header.stamp.nanosec = sec, nsec
-        m.header.frame_id = f"{w}_contact"
-        f, t = m.wrench.force, m.wrench.torque
+        contact.header.stamp.sec, contact.header.stamp.nanosec = sec, nsec
+        f, t = contact.wrench.force, contact.wrench.torque
         f.x, f.y, f.z = o.fx, o.fy, o.fz
         t.x, t.y, t.z = o.mx, o.my, o.mz
-        contact_pub.publish(m)
+        contact_pub.publish(contact)
         fw, mw = wheel_frame_wrench(o, sample)     # about the wheel centre, wheel frame
-        m = WrenchStamped()
-        m.header.stamp.sec, m.header.stamp.nanosec = sec, nsec
-        m.header.frame_id = self.wheel_cfg[w]["frame"]
-        f, t = m.wrench.force, m.wrench.torque
+        centre.header.stamp.sec, centre.header.stamp.nanosec = sec, nsec
+        f, t = centre.wrench.force, centre.wrench.torque
         f.x, f.y, f.z = fw
         t.x, t.y, t.z = mw
-        wrench_pub.publish(m)
-        s = Float64MultiArray()
-        s.layout.dim = [MultiArrayDimension(label=",".join(SLIP_FIELDS), size=len(SLIP_FIELDS),
-                                            stride=len(SLIP_FIELDS))]
-        s.data = [stamp_ns * 1e-9, o.kappa, o.alpha, o.kappa_t, o.alpha_t, o.gamma_t, o.phi_t,
-                  o.fz, o.sigma_kappa, o.sigma_alpha, o.vx, o.vy, o.omega, o.re,
-                  float(o.flags)]
-        slip_pub.publish(s)
+        wrench_pub.publish(centre)
+        slip.data = [stamp_ns * 1e-9, o.kappa, o.alpha, o.kappa_t, o.alpha_t, o.gamma_t,
+                     o.phi_t, o.fz, o.sigma_kappa, o.sigma_alpha, o.vx, o.vy, o.omega, o.re,
+                     float(o.flags)]
+        slip_pub.publish(slip)
 
     # --- diagnostics ---------------------------------------------------------------------
     def _publish_diagnostics(self) -> None:

@@ -1,0 +1,178 @@
+#!/usr/bin/env python3
+"""tire_node under load: 4 wheels, rates up to --max-rate, latency, CPU, lost model time.
+
+    .venv/bin/python bench/bench_node.py [--rates 250 500 1000 2000] [--seconds 5]
+                                         [--executor events|single_threaded]
+
+For each rate R the node runs with substep 1/R and this process publishes the 4 wheel
+states at R (stamped with the wall clock). Printed per rate:
+- latency from publishing a wheel state to receiving the first wrench computed from it
+  (p50, p99; the wrench stamped m uses the newest state stamped <= m);
+- model-time lag: wall time at reception minus the wrench's model stamp (p99), and whether
+  model time kept up with wall time over the run (lost model time = wall - model advance);
+- CPU of the node process, and of an empty rclpy node with the same timer and executor,
+  as a ratio.
+Machine noise is large here: compare within one run.
+"""
+import argparse
+import bisect
+import math
+import os
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+
+os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+os.environ["ROS_DOMAIN_ID"] = os.environ.get("BENCH_DOMAIN", "77")
+
+import rclpy  # noqa: E402
+from geometry_msgs.msg import WrenchStamped  # noqa: E402
+from nav_msgs.msg import Odometry  # noqa: E402
+from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
+
+WHEELS = ["front_left", "front_right", "rear_left", "rear_right"]
+EMPTY = """
+import rclpy, signal, sys
+from rclpy.signals import SignalHandlerOptions
+rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+stop = []
+signal.signal(signal.SIGTERM, lambda *a: stop.append(1))
+n = rclpy.create_node('empty')
+n.create_timer(1.0 / {rate}, lambda: None)
+if '{executor}' == 'events':
+    from rclpy.experimental import EventsExecutor as E
+else:
+    from rclpy.executors import SingleThreadedExecutor as E
+e = E(); e.add_node(n)
+while not stop:
+    e.spin_once(timeout_sec=0.05)
+"""
+
+
+def cpu_seconds(pid):
+    with open(f"/proc/{pid}/stat") as fh:
+        f = fh.read().rsplit(")", 1)[1].split()
+    return (int(f[11]) + int(f[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def measure_cpu(proc, seconds):
+    c0, t0 = cpu_seconds(proc.pid), time.monotonic()
+    time.sleep(seconds)
+    return (cpu_seconds(proc.pid) - c0) / (time.monotonic() - t0)
+
+
+def run_rate(rate, seconds, executor):
+    node = subprocess.Popen(
+        [sys.executable, "-m", "tire_model.node", "--ros-args", "-p", f"rate_hz:={rate:.1f}",
+         "-p", f"substep_s:={1.0 / rate:.9f}", "-p", "input_reliability:=reliable",
+         "-p", f"executor:={executor}", "--log-level", "warn"],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    ctx = rclpy.context.Context()
+    rclpy.init(context=ctx)
+    n = rclpy.create_node("bench", context=ctx)
+    qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+    pubs = {w: n.create_publisher(Odometry, f"wheels/{w}/state", qos) for w in WHEELS}
+    sent = {}             # stamp_ns -> publish wall ns (front_left)
+    got = []              # (recv wall ns, stamp ns)
+    n.create_subscription(WrenchStamped, "wheels/front_left/wrench",
+                          lambda m: got.append((time.time_ns(), m.header.stamp.sec * 10**9
+                                                + m.header.stamp.nanosec)), qos)
+    from rclpy.executors import SingleThreadedExecutor
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(n)
+    spin = threading.Thread(target=lambda: [ex.spin_once(0.01) for _ in iter(
+        lambda: ctx.ok() and not done, False)], daemon=True)
+    done = False
+    deadline = time.monotonic() + 30
+    while not all(p.get_subscription_count() for p in pubs.values()):
+        ex.spin_once(timeout_sec=0.05)
+        if time.monotonic() > deadline:
+            raise SystemExit("tire_node did not come up")
+    time.sleep(1.0)
+    spin.start()
+    msgs = {}
+    for w in WHEELS:
+        m = Odometry()
+        m.header.frame_id, m.child_frame_id = "odom", w
+        m.pose.pose.position.z, m.pose.pose.orientation.w = 0.30, 1.0
+        m.twist.twist.linear.x, m.twist.twist.angular.y = 15.0, 15.0 / 0.305
+        msgs[w] = m
+    period = 1.0 / rate
+    cpu = [None]
+    cpu_thread = threading.Thread(target=lambda: cpu.__setitem__(
+        0, measure_cpu(node, seconds - 1.0)))
+    start = time.monotonic()
+    cpu_thread.start()
+    k = 0
+    while time.monotonic() < start + seconds:
+        target = start + k * period
+        ahead = target - time.monotonic()
+        if ahead > 3e-4:         # sleep, then spin briefly: a pure busy-wait starves the
+            time.sleep(ahead - 2e-4)   # subscriber thread of this process (GIL)
+        while time.monotonic() < target:
+            pass
+        now = time.time_ns()
+        for w in WHEELS:
+            m = msgs[w]
+            m.header.stamp.sec, m.header.stamp.nanosec = divmod(now, 10**9)
+            m.twist.twist.linear.y = 0.3 * math.sin(k * period * 3)
+            pubs[w].publish(m)
+        sent[now] = time.time_ns()
+        k += 1
+    wall_model = time.time_ns()
+    time.sleep(0.3)
+    done = True
+    cpu_thread.join()
+    spin.join(2)
+    node.terminate()
+    node.wait(10)
+    ex.shutdown()
+    n.destroy_node()
+    rclpy.try_shutdown(context=ctx)
+    # latency: first wrench that used each state
+    stamps = sorted(sent)
+    used = {}
+    for recv, st in got:
+        i = bisect.bisect_right(stamps, st) - 1
+        if i >= 0 and stamps[i] not in used:
+            used[stamps[i]] = recv - sent[stamps[i]]
+    lat = np.array(sorted(used.values())) * 1e-6
+    lag = np.array([recv - st for recv, st in got]) * 1e-6
+    # model time kept up: last model stamp vs the wall time when publishing stopped
+    last_model = max(st for _, st in got) if got else 0
+    lost_ms = (wall_model - last_model) * 1e-6
+    empty = subprocess.Popen([sys.executable, "-c", EMPTY.format(rate=rate, executor=executor)])
+    time.sleep(1.5)
+    empty_cpu = measure_cpu(empty, seconds - 1.0)
+    empty.terminate()
+    empty.wait(10)
+    return dict(rate=rate, states=k, wrenches=len(got), used=len(used),
+                p50=np.percentile(lat, 50) if len(lat) else math.nan,
+                p99=np.percentile(lat, 99) if len(lat) else math.nan,
+                lag99=np.percentile(lag, 99) if len(lag) else math.nan, lost_ms=lost_ms,
+                cpu=cpu[0], empty_cpu=empty_cpu)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--rates", type=float, nargs="+", default=[250.0, 500.0, 1000.0, 2000.0])
+    ap.add_argument("--seconds", type=float, default=5.0)
+    ap.add_argument("--executor", choices=("events", "single_threaded"), default="events")
+    args = ap.parse_args()
+    print(f"tire_node, 4 wheels, substep = 1/rate, executor {args.executor}; "
+          f"{args.seconds:g} s per rate")
+    print(" rate_Hz  wrench/s  lat_p50_ms  lat_p99_ms  lag_p99_ms  model_behind_ms  "
+          "cpu_node  cpu_empty  ratio")
+    for rate in args.rates:
+        r = run_rate(rate, args.seconds, args.executor)
+        print(f"{r['rate']:8.0f}  {r['wrenches'] / args.seconds:8.0f}  {r['p50']:10.3f}  "
+              f"{r['p99']:10.3f}  {r['lag99']:10.3f}  {r['lost_ms']:15.2f}  "
+              f"{100 * r['cpu']:7.1f}%  {100 * r['empty_cpu']:8.1f}%  "
+              f"{r['cpu'] / max(r['empty_cpu'], 1e-9):5.1f}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
