@@ -8,8 +8,9 @@ For each rate R the node runs with substep 1/R and this process publishes the 4 
 states at R (stamped with the wall clock). Printed per rate:
 - latency from publishing a wheel state to receiving the first wrench computed from it
   (p50, p99; the wrench stamped m uses the newest state stamped <= m);
-- model-time lag: wall time at reception minus the wrench's model stamp (p99), and whether
-  model time kept up with wall time over the run (lost model time = wall - model advance);
+- model-time lag: wall time at reception minus the wrench's model stamp (p99): how far the
+  served model time trails the wall clock (the node never drops model time: each tick runs
+  every substep it missed, tests/test_service.py);
 - CPU of the node process, and of an empty rclpy node with the same timer and executor,
   as a ratio.
 Machine noise is large here: compare within one run.
@@ -122,7 +123,6 @@ def run_rate(rate, seconds, executor):
             pubs[w].publish(m)
         sent[now] = time.time_ns()
         k += 1
-    wall_model = time.time_ns()
     time.sleep(0.3)
     done = True
     cpu_thread.join()
@@ -141,9 +141,6 @@ def run_rate(rate, seconds, executor):
             used[stamps[i]] = recv - sent[stamps[i]]
     lat = np.array(sorted(used.values())) * 1e-6
     lag = np.array([recv - st for recv, st in got]) * 1e-6
-    # model time kept up: last model stamp vs the wall time when publishing stopped
-    last_model = max(st for _, st in got) if got else 0
-    lost_ms = (wall_model - last_model) * 1e-6
     empty = subprocess.Popen([sys.executable, "-c", EMPTY.format(rate=rate, executor=executor)])
     time.sleep(1.5)
     empty_cpu = measure_cpu(empty, seconds - 1.0)
@@ -152,7 +149,7 @@ def run_rate(rate, seconds, executor):
     return dict(rate=rate, states=k, wrenches=len(got), used=len(used),
                 p50=np.percentile(lat, 50) if len(lat) else math.nan,
                 p99=np.percentile(lat, 99) if len(lat) else math.nan,
-                lag99=np.percentile(lag, 99) if len(lag) else math.nan, lost_ms=lost_ms,
+                lag99=np.percentile(lag, 99) if len(lag) else math.nan,
                 cpu=cpu[0], empty_cpu=empty_cpu)
 
 
@@ -164,12 +161,11 @@ def main():
     args = ap.parse_args()
     print(f"tire_node, 4 wheels, substep = 1/rate, executor {args.executor}; "
           f"{args.seconds:g} s per rate")
-    print(" rate_Hz  wrench/s  lat_p50_ms  lat_p99_ms  lag_p99_ms  model_behind_ms  "
-          "cpu_node  cpu_empty  ratio")
+    print(" rate_Hz  wrench/s  lat_p50_ms  lat_p99_ms  lag_p99_ms  cpu_node  cpu_empty  ratio")
     for rate in args.rates:
         r = run_rate(rate, args.seconds, args.executor)
         print(f"{r['rate']:8.0f}  {r['wrenches'] / args.seconds:8.0f}  {r['p50']:10.3f}  "
-              f"{r['p99']:10.3f}  {r['lag99']:10.3f}  {r['lost_ms']:15.2f}  "
+              f"{r['p99']:10.3f}  {r['lag99']:10.3f}  "
               f"{100 * r['cpu']:7.1f}%  {100 * r['empty_cpu']:8.1f}%  "
               f"{r['cpu'] / max(r['empty_cpu'], 1e-9):5.1f}", flush=True)
 
