@@ -29,6 +29,7 @@ setup(
             "tire-rig = tire_model.rig:main",
             "tire_node = tire_model.node:main",
             "tire-demo = tire_model.demo:main",
+            "tire-bag = tire_model.bag:main",
         ],
     },
 )

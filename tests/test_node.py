@@ -18,7 +18,8 @@ from rosgraph_msgs.msg import Clock  # noqa: E402
 from std_msgs.msg import Float64MultiArray  # noqa: E402
 
 from tire_model import parameters  # noqa: E402
-from tire_model.node import SLIP_FIELDS  # noqa: E402
+from tire_model.kinematics import upright_wheel_state  # noqa: E402
+from tire_model.service import SLIP_FIELDS  # noqa: E402
 from tire_model.service import TireService, sample_from_wheel_state, wheel_frame_wrench  # noqa
 from tire_model.transient import Tire  # noqa: E402
 
@@ -34,23 +35,20 @@ def ros():
 
 
 def wheel_state(t: float, side: int, frame: str):
-    """A wheel rolling at 16.6 m/s with a sine slip angle and some drive slip."""
+    """A wheel rolling at 16.6 m/s with a sine slip angle and 5 % drive slip."""
     alpha = math.radians(8.0) * math.sin(2 * math.pi * t / 2.0)
-    yaw = -alpha                     # heading turned so the velocity makes +alpha... in ISO
-    r0, pen = 0.3165, 0.018
-    v = 16.6
+    pos, q, lin, ang = upright_wheel_state(16.6, alpha, 0.05, 0.3165 - 0.018, 0.305,
+                                           16.6 * t, side * 0.8)
     msg = Odometry()
     sec = int(t)
     msg.header.stamp.sec, msg.header.stamp.nanosec = 100 + sec, int(round((t - sec) * 1e9))
     msg.header.frame_id, msg.child_frame_id = "odom", frame
-    msg.pose.pose.position.x = v * t
-    msg.pose.pose.position.y = side * 0.8
-    msg.pose.pose.position.z = r0 - pen
-    msg.pose.pose.orientation.z, msg.pose.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
-    # twist in the wheel frame: world velocity (v, 0, 0) rotated by -yaw
-    msg.twist.twist.linear.x = v * math.cos(yaw)
-    msg.twist.twist.linear.y = -v * math.sin(yaw)
-    msg.twist.twist.angular.y = v * math.cos(yaw) * 1.05 / (r0 - 0.012)
+    p, o = msg.pose.pose.position, msg.pose.pose.orientation
+    p.x, p.y, p.z = pos
+    o.x, o.y, o.z, o.w = q
+    tw = msg.twist.twist
+    tw.linear.x, tw.linear.y, tw.linear.z = lin
+    tw.angular.x, tw.angular.y, tw.angular.z = ang
     return msg
 
 

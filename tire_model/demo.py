@@ -41,6 +41,7 @@ def main(argv: list[str] | None = None) -> int:
     from rclpy.qos import QoSProfile, ReliabilityPolicy
 
     from . import magic_formula as mf, parameters
+    from .kinematics import upright_wheel_state
 
     params = parameters.load(parameters.shipped_file("default_car.tir"))
     coeffs = mf.Coefficients(params)
@@ -69,16 +70,16 @@ def main(argv: list[str] | None = None) -> int:
 
     def state(w, t_rel, stamp_ns):
         alpha = 15 * DEG * math.sin(2 * math.pi * t_rel / args.duration)
-        yaw = -alpha           # heading turned so that the velocity is at +alpha (ISO-W)
         x0, y0 = wheels[w]
+        pos, q, lin, ang = upright_wheel_state(V, alpha, 0.0, height, re, x0 + V * t_rel, y0)
         m = Odometry()
         m.header.stamp.sec, m.header.stamp.nanosec = divmod(stamp_ns, 10**9)
         m.header.frame_id, m.child_frame_id = "odom", w
-        m.pose.pose.position.x, m.pose.pose.position.y = x0 + V * t_rel, y0
-        m.pose.pose.position.z = height
-        m.pose.pose.orientation.z, m.pose.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
-        m.twist.twist.linear.x, m.twist.twist.linear.y = V * math.cos(yaw), -V * math.sin(yaw)
-        m.twist.twist.angular.y = V * math.cos(alpha) / re        # free rolling
+        p, o = m.pose.pose.position, m.pose.pose.orientation
+        p.x, p.y, p.z = pos
+        o.x, o.y, o.z, o.w = q
+        (m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.linear.z) = lin
+        (m.twist.twist.angular.x, m.twist.twist.angular.y, m.twist.twist.angular.z) = ang
         return m, alpha
 
     try:

@@ -114,3 +114,20 @@ def contact_from_slips(v_abs: float, kappa: float, alpha: float, gamma: float, f
     r = re if loaded_radius is None else loaded_radius
     return ContactState(vx=vx, vy=vy, omega=omega, gamma=gamma, yaw_rate=0.0, fz=fz,
                         centre_to_contact=(0.0, r * math.sin(gamma), -r * math.cos(gamma)))
+
+
+def upright_wheel_state(v_abs: float, alpha: float, kappa: float, centre_height: float,
+                        re: float, x: float = 0.0, y: float = 0.0):
+    """The wheel state (as ``nav_msgs/Odometry`` carries it) that gives prescribed slips.
+
+    An upright wheel whose centre moves along world x at ``v_abs`` [m/s] with its heading
+    turned by -alpha, so that tan(alpha) = V_y / V_x in the contact frame, spinning so that
+    kappa holds (eq. 1 with rolling radius ``re`` [m]). Returns (position, quaternion xyzw,
+    linear velocity, angular velocity), the velocities expressed in the wheel frame: the
+    inverse of :func:`contact_from_wheel` for this case.
+    """
+    yaw = -alpha
+    vx = v_abs * math.cos(alpha)
+    return ((x, y, centre_height), (0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)),
+            (v_abs * math.cos(yaw), -v_abs * math.sin(yaw), 0.0),
+            (0.0, (vx + kappa * abs(vx)) / re, 0.0))

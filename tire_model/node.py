@@ -21,24 +21,14 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
-from . import parameters
-from .service import TireService, sample_from_wheel_state, wheel_frame_wrench
+from . import config
+from .config import ConfigError
+from .service import SLIP_FIELDS, sample_from_wheel_state, slip_values, wheel_frame_wrench
 from .tir_reader import TirError
-from .transient import TIRE_FLAGS, Tire
+from .transient import TIRE_FLAGS
 
-DEFAULT_WHEELS = ["front_left", "front_right", "rear_left", "rear_right"]
-# Order of the values in wheels/<w>/slip (Float64MultiArray); also its layout label.
-SLIP_FIELDS = ("t", "kappa", "alpha", "kappa_t", "alpha_t", "gamma_t", "phi_t", "fz",
-               "sigma_kappa", "sigma_alpha", "vx", "vy", "omega", "re", "flags")
-MODELS = ("transient", "steady")
-LOAD_SOURCES = ("deflection", "topic")
-RELAXATION = ("pac2002", "pacejka")
-RELIABILITY = ("best_effort", "reliable")
-RUNTIME = {"model", "friction_scale", "road_height", "input_timeout_s", "rate_hz"}
-
-
-class ConfigError(ValueError):
-    """An invalid parameter: the message names it."""
+MODELS = config.GLOBAL["model"][2]
+RUNTIME = {name for name, (*_, runtime) in config.GLOBAL.items() if runtime}
 
 
 def _flag_names(bits: int) -> str:
@@ -98,81 +88,42 @@ class TireNode(Node):
     # --- parameters ----------------------------------------------------------------------
     def _declare(self):
         self._declared = []
-
-        def d(name, value, desc, lo=None, hi=None, read_only=True, choices=None):
-            self._declared.append(name)
+        for name, (default, desc, rule, runtime) in config.GLOBAL.items():
             kind = {float: ParameterType.PARAMETER_DOUBLE, str: ParameterType.PARAMETER_STRING,
-                    list: ParameterType.PARAMETER_STRING_ARRAY}[type(value)]
+                    list: ParameterType.PARAMETER_STRING_ARRAY}[type(default)]
+            choices = rule if isinstance(default, str) else None
             text = desc + (f" (one of: {', '.join(choices)})" if choices else "")
-            descr = ParameterDescriptor(description=text, type=kind, read_only=read_only)
-            if lo is not None:
-                descr.floating_point_range = [FloatingPointRange(from_value=lo, to_value=hi)]
+            descr = ParameterDescriptor(description=text, type=kind, read_only=not runtime)
+            if isinstance(default, float):
+                descr.floating_point_range = [FloatingPointRange(from_value=rule[0],
+                                                                 to_value=rule[1])]
             try:
-                self.declare_parameter(name, value, descr)
+                self.declare_parameter(name, default, descr)
             except Exception as exc:   # rclpy raises several types; all mean a bad value
                 raise ConfigError(f"parameter '{name}': {exc}") from None
-            if choices and self.get_parameter(name).value not in choices:
-                raise ConfigError(f"parameter '{name}' is {self.get_parameter(name).value!r}; "
-                                  f"expected one of {', '.join(choices)}")
-        d("wheels", DEFAULT_WHEELS, "wheel names; topics are wheels/<name>/...")
-        d("rate_hz", 100.0, "timer rate [Hz] (a double: write 100.0)", 1.0, 10000.0, False)
-        d("substep_s", 0.001, "model substep [s]", 1e-5, 0.1)
-        d("model", "transient", "tyre model", read_only=False, choices=MODELS)
-        d("relaxation", "pac2002", "relaxation lengths: report eq. 26-27 or 28-29",
-          choices=RELAXATION)
-        d("carcass_stiffness_x", 0.0, "C_Fx [N/m] for relaxation 'pacejka'", 0.0, 1e9)
-        d("carcass_stiffness_y", 0.0, "C_Fy [N/m] for relaxation 'pacejka'", 0.0, 1e9)
-        d("road_height", 0.0, "height of the flat road in the world frame [m]", -1e4, 1e4,
-          False)
-        d("friction_scale", 1.0, "multiplies LMUX and LMUY", 0.01, 10.0, False)
-        d("input_timeout_s", 0.5, "input older than this is stale [s]", 0.001, 3600.0, False)
-        d("max_catchup_s", 1.0, "a clock jump forward beyond this resets the tyres [s]",
-          0.001, 3600.0)
-        d("load_source", "deflection", "vertical load: from the wheel pose over the road, or "
-          "prescribed on wheels/<w>/load", choices=LOAD_SOURCES)
-        d("world_frame", "odom", "frame_id the wheel states must be given in")
-        d("input_reliability", "best_effort", "QoS reliability of the subscriptions",
-          choices=RELIABILITY)
-        d("executor", "events", "rclpy executor", choices=("events", "single_threaded"))
+            if choices:
+                config.check(name, self.get_parameter(name).value)
+            self._declared.append(name)
 
     def _declare_wheel(self, w: str) -> dict:
-        side_default = "left" if "left" in w else ("right" if "right" in w else "")
-        for key, value, desc in (
-                ("tir", "default_car.tir", "path of the .tir file, or a shipped file's name"),
-                ("side", side_default, "mounted side: left, right, or empty for 'as the file'"),
-                ("frame", w, "child_frame_id of the wheel state (y axis = spin axis)")):
+        values = {}
+        for key, default in config.wheel_defaults(w).items():
             name = f"{w}.{key}"
-            self.declare_parameter(name, value, ParameterDescriptor(
-                description=desc, type=ParameterType.PARAMETER_STRING, read_only=True))
-        side = self.get_parameter(f"{w}.side").value
-        if side not in ("left", "right", ""):
-            raise ConfigError(f"parameter '{w}.side' is {side!r}; expected left, right or ''")
-        return {"tir": self.get_parameter(f"{w}.tir").value, "side": side or None,
-                "frame": self.get_parameter(f"{w}.frame").value}
+            self.declare_parameter(name, default, ParameterDescriptor(
+                description=config.PER_WHEEL[key][1], type=ParameterType.PARAMETER_STRING,
+                read_only=True))
+            values[key] = self.get_parameter(name).value
+        return config.wheel_config(w, values)
 
     def _p(self, name):
         return self._params[name]
 
-    def _make_tire(self, w: str, params: parameters.TireParameters) -> Tire:
-        form = self._p("relaxation")
-        cfx, cfy = self._p("carcass_stiffness_x"), self._p("carcass_stiffness_y")
-        try:
-            return Tire(params, model=self._p("model"), relaxation_form=form,
-                        c_fx=cfx or None, c_fy=cfy or None, side=self.wheel_cfg[w]["side"],
-                        friction_scale=self._p("friction_scale"))
-        except ValueError as exc:
-            raise ConfigError(f"wheel {w}: {exc}") from None
+    def _cfg(self) -> dict:
+        return {**self._params, "wheel_cfg": self.wheel_cfg}
 
-    def _build_service(self) -> TireService:
-        self.tir = {}
-        for w, cfg in self.wheel_cfg.items():
-            path = parameters.resolve(cfg["tir"])          # TirError names the file
-            self.tir[w] = parameters.load(path)
-            for warning in self.tir[w].warnings:
-                self.get_logger().warning(warning)
-        tires = {w: self._make_tire(w, self.tir[w]) for w in self.wheel_names}
-        return TireService(tires, self._p("substep_s"), self._p("input_timeout_s"),
-                           self._p("max_catchup_s"))
+    def _build_service(self):
+        self.tir = config.load_tires(self._cfg(), warn=self.get_logger().warning)
+        return config.build_service(self._cfg(), self.tir)
 
     def _on_set_parameters(self, params) -> SetParametersResult:
         new = {}
@@ -193,7 +144,8 @@ class TireNode(Node):
         self._params.update(new)
         try:
             if {"model", "friction_scale"} & set(new):
-                tires = {w: self._make_tire(w, self.tir[w]) for w in self.wheel_names}
+                tires = {w: config.make_tire(self._cfg(), w, self.tir[w])
+                         for w in self.wheel_names}
                 for w, t in tires.items():     # new tyres, undeflected; inputs are kept
                     self.service.wheels[w].tire = t
                 self.service.reset()
@@ -303,9 +255,7 @@ class TireNode(Node):
         f.x, f.y, f.z = fw
         t.x, t.y, t.z = mw
         wrench_pub.publish(centre)
-        slip.data = [stamp_ns * 1e-9, o.kappa, o.alpha, o.kappa_t, o.alpha_t, o.gamma_t,
-                     o.phi_t, o.fz, o.sigma_kappa, o.sigma_alpha, o.vx, o.vy, o.omega, o.re,
-                     float(o.flags)]
+        slip.data = slip_values(o, stamp_ns)
         slip_pub.publish(slip)
 
     # --- diagnostics ---------------------------------------------------------------------

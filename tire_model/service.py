@@ -29,6 +29,17 @@ from .kinematics import ContactState, contact_from_wheel
 from .transient import Tire, TireOutput
 
 
+# The values of the node's wheels/<w>/slip array, in order (also its layout label).
+SLIP_FIELDS = ("t", "kappa", "alpha", "kappa_t", "alpha_t", "gamma_t", "phi_t", "fz",
+               "sigma_kappa", "sigma_alpha", "vx", "vy", "omega", "re", "flags")
+
+
+def slip_values(o: TireOutput, stamp_ns: int) -> list[float]:
+    """The SLIP_FIELDS of an output at model time ``stamp_ns``."""
+    return [stamp_ns * 1e-9, o.kappa, o.alpha, o.kappa_t, o.alpha_t, o.gamma_t, o.phi_t, o.fz,
+            o.sigma_kappa, o.sigma_alpha, o.vx, o.vy, o.omega, o.re, float(o.flags)]
+
+
 @dataclass
 class WheelSample:
     """One input sample: contact state, the world-from-wheel rotation (rows) it came with."""

@@ -1,0 +1,457 @@
+"""rosbag2 bags without ROS: offline replay through the core, comparison, format check.
+
+Built on the ``rosbags`` library, which writes version-9 rosbag2 bags (mcap or sqlite3) with
+the Jazzy type hashes. ``replay`` runs :class:`~tire_model.service.TireService` over the
+wheel states of a bag exactly as ``tire_node`` does (message stamps, the node's rate and
+substeps) and writes the topics the node would publish, with the same values.
+"""
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import config
+from .service import SLIP_FIELDS, sample_from_wheel_state, slip_values, wheel_frame_wrench
+
+STATE, LOAD = "wheels/{}/state", "wheels/{}/load"
+OUTPUTS = {"wrench": "geometry_msgs/msg/WrenchStamped",
+           "contact_wrench": "geometry_msgs/msg/WrenchStamped",
+           "slip": "std_msgs/msg/Float64MultiArray"}
+
+
+class BagError(ValueError):
+    """A bag cannot be used: the message says which and why."""
+
+
+def typestore():
+    from rosbags.typesys import Stores, get_typestore
+    return get_typestore(Stores.ROS2_JAZZY)
+
+
+def _stamp_ns(header) -> int:
+    return header.stamp.sec * 1_000_000_000 + header.stamp.nanosec
+
+
+def _reader(path):
+    from rosbags.rosbag2 import Reader
+    try:
+        reader = Reader(Path(path))
+        reader.open()
+    except Exception as exc:   # rosbags raises its own error types for broken bags
+        raise BagError(f"{path}: cannot open as a rosbag2 bag: {exc}") from None
+    return reader
+
+
+def _progress(label: str, done: int, total: int, shown: list) -> None:
+    pct = int(100 * done / max(total, 1))
+    if pct >= shown[0] + 5 or done == total:
+        shown[0] = pct
+        bar = "#" * (pct // 5)
+        print(f"\r{label} [{bar:<20}] {pct:3d} %", end="" if done < total else "\n",
+              file=sys.stderr, flush=True)
+
+
+# --- replay ----------------------------------------------------------------------------------
+def replay(in_bag: str, cfg: dict, out_bag: str, storage: str = "mcap",
+           with_inputs: bool = False, progress: bool = True) -> dict:
+    """Run the node's model over the wheel states of ``in_bag``; write its outputs.
+
+    Ticks fall on multiples of 1 / rate_hz from the first input stamp on, as a node on
+    ``/clock`` would see them when the bag is played with ``tire-bag play --clock``.
+    Returns counts and timings.
+    """
+    ts = typestore()
+    tir = config.load_tires(cfg)
+    service = config.build_service(cfg, tir)
+    reader = _reader(in_bag)
+    wheels = list(cfg["wheel_cfg"])
+    topic_of = {}     # topic -> (wheel, 'state' or 'load', namespace prefix ending in '/')
+    for c in reader.connections:
+        for w in wheels:
+            for kind, pattern in (("state", STATE), ("load", LOAD)):
+                suffix = pattern.format(w)
+                if c.topic.endswith("/" + suffix):
+                    topic_of[c.topic] = (w, kind, c.topic[: -len(suffix)])
+    if not any(kind == "state" for _, kind, _ in topic_of.values()):
+        reader.close()
+        raise BagError(f"{in_bag}: no wheel-state topic wheels/<w>/state for the wheels "
+                       f"{', '.join(wheels)}")
+    started = time.perf_counter()
+    conns = [c for c in reader.connections if c.topic in topic_of]
+    total = sum(c.msgcount for c in conns)
+    inputs, loads = [], {w: None for w in wheels}
+    raw_inputs = []
+    shown = [-5]
+    for i, (conn, logtime, raw) in enumerate(reader.messages(connections=conns)):
+        w, kind, prefix = topic_of[conn.topic]
+        msg = ts.deserialize_cdr(raw, conn.msgtype)
+        if with_inputs:
+            raw_inputs.append((conn.topic, conn.msgtype, logtime, bytes(raw)))
+        inputs.append((w, kind, prefix, msg))
+        if progress and total > 2000:
+            _progress("tire-bag replay: read ", i + 1, total, shown)
+    reader.close()
+    # inputs in stamp order, fed to the service as their time comes (as they reach a node)
+    inputs.sort(key=lambda x: _stamp_ns(x[3].header))
+    prefix_of = {w: p for w, kind, p, _ in inputs if kind == "state"}
+    rejected = [0]
+
+    def feed(item):
+        w, kind, _, msg = item
+        if kind == "load":
+            fz = msg.wrench.force.z
+            if math.isfinite(fz) and fz >= 0.0:
+                loads[w] = fz
+            else:
+                rejected[0] += 1
+            return
+        if msg.header.frame_id != cfg["world_frame"] or \
+                msg.child_frame_id != cfg["wheel_cfg"][w]["frame"] or \
+                (cfg["load_source"] == "topic" and loads[w] is None):
+            rejected[0] += 1
+            return
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        v, a = msg.twist.twist.linear, msg.twist.twist.angular
+        try:
+            service.add_sample(w, sample_from_wheel_state(
+                _stamp_ns(msg.header), (p.x, p.y, p.z), (q.x, q.y, q.z, q.w), (v.x, v.y, v.z),
+                (a.x, a.y, a.z), tir[w].UNLOADED_RADIUS, cfg["road_height"],
+                loads[w] if cfg["load_source"] == "topic" else None))
+        except ValueError:
+            rejected[0] += 1
+    stamps = [_stamp_ns(x[3].header) for x in inputs if x[1] == "state"]
+    if not stamps:
+        raise BagError(f"{in_bag}: no wheel state for the wheels {', '.join(wheels)}")
+    first, last = min(stamps), max(stamps)
+    period = int(round(1e9 / cfg["rate_hz"]))
+    t = -(-first // period) * period
+    ticks = range(t, last + 1, period)
+    next_input = 0
+    # the same message types and values as the node
+    T = ts.types
+    Header, Time = T["std_msgs/msg/Header"], T["builtin_interfaces/msg/Time"]
+    Wrench, WS, V3 = (T["geometry_msgs/msg/Wrench"], T["geometry_msgs/msg/WrenchStamped"],
+                      T["geometry_msgs/msg/Vector3"])
+    F64, Layout, Dim = (T["std_msgs/msg/Float64MultiArray"], T["std_msgs/msg/MultiArrayLayout"],
+                        T["std_msgs/msg/MultiArrayDimension"])
+    layout = Layout(dim=[Dim(label=",".join(SLIP_FIELDS), size=len(SLIP_FIELDS),
+                             stride=len(SLIP_FIELDS))], data_offset=0)
+    out = _writer(out_bag, storage)
+    written = 0
+    with out:
+        conn = {}
+        for w, prefix in prefix_of.items():
+            for kind, msgtype in OUTPUTS.items():
+                conn[(w, kind)] = out.add_connection(f"{prefix}wheels/{w}/{kind}", msgtype,
+                                                     typestore=ts)
+        in_conn = {}
+        for topic, msgtype, logtime, raw in raw_inputs:
+            if topic not in in_conn:
+                in_conn[topic] = out.add_connection(topic, msgtype, typestore=ts)
+            out.write(in_conn[topic], logtime, raw)
+        shown = [-5]
+        for k, now in enumerate(ticks):
+            while next_input < len(inputs) and _stamp_ns(inputs[next_input][3].header) <= now:
+                feed(inputs[next_input])
+                next_input += 1
+            n = service.advance_to(now)
+            if progress and len(ticks) > 2000:
+                _progress("tire-bag replay: model", k + 1, len(ticks), shown)
+            if n <= 0:
+                continue
+            stamp = service.model_ns
+            sec, nsec = divmod(stamp, 1_000_000_000)
+            for w, ch in service.wheels.items():
+                if ch.output is None or not ch.steps or (w, "wrench") not in conn:
+                    continue
+                o = ch.output
+                fw, mw = wheel_frame_wrench(o, ch.sample)
+                for kind, frame, force, torque in (
+                        ("wrench", cfg["wheel_cfg"][w]["frame"], fw, mw),
+                        ("contact_wrench", f"{w}_contact", o.force, o.moment)):
+                    msg = WS(header=Header(stamp=Time(sec=sec, nanosec=nsec), frame_id=frame),
+                             wrench=Wrench(force=V3(*force), torque=V3(*torque)))
+                    out.write(conn[(w, kind)], stamp, ts.serialize_cdr(msg, OUTPUTS[kind]))
+                data = np.array(slip_values(o, stamp))
+                out.write(conn[(w, "slip")], stamp,
+                          ts.serialize_cdr(F64(layout=layout, data=data), OUTPUTS["slip"]))
+                written += 3
+    elapsed = time.perf_counter() - started
+    return {"inputs": len(inputs), "rejected": rejected[0], "ticks": len(ticks),
+            "outputs": written, "seconds": elapsed,
+            "bag_seconds": (last - first) * 1e-9,
+            "wheels": sorted(prefix_of)}
+
+
+def _writer(path, storage):
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
+    if storage not in ("mcap", "sqlite3"):
+        raise BagError(f"storage {storage!r}: 'mcap' or 'sqlite3'")
+    if os.path.exists(path):
+        raise BagError(f"{path} exists: rosbag2 writes a new folder")
+    w = Writer(Path(path), version=9, storage_plugin=StoragePlugin.MCAP if storage == "mcap"
+               else StoragePlugin.SQLITE3)
+    if storage == "mcap":   # zstd chunks inside the mcap file: what `ros2 bag` reads natively
+        w.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+    return w
+
+
+# --- compare ---------------------------------------------------------------------------------
+def _leaves(obj, prefix=""):
+    """Numeric leaves of a decoded message: {field path: float} (strings compared apart)."""
+    out, text = {}, {}
+    for name in getattr(obj, "__dataclass_fields__", {}):
+        if name == "__msgtype__":
+            continue
+        value = getattr(obj, name)
+        path = f"{prefix}{name}"
+        if hasattr(value, "__dataclass_fields__"):
+            sub, subtext = _leaves(value, path + ".")
+            out.update(sub)
+            text.update(subtext)
+        elif isinstance(value, str):
+            text[path] = value
+        elif isinstance(value, (list, tuple)):
+            for i, item in enumerate(value):
+                if hasattr(item, "__dataclass_fields__"):
+                    sub, subtext = _leaves(item, f"{path}[{i}].")
+                    out.update(sub)
+                    text.update(subtext)
+        elif isinstance(value, np.ndarray):
+            for i, item in enumerate(value.ravel()):
+                out[f"{path}[{i}]"] = float(item)
+        elif isinstance(value, (int, float, np.number)) and not isinstance(value, bool):
+            out[path] = float(value)
+    return out, text
+
+
+def _key(msg, logtime: int) -> int:
+    """The stamp a message is matched by: header.stamp; for tire_model slip arrays the model
+    time in data[0] (their documented layout); else the log time."""
+    header = getattr(msg, "header", None)
+    if header is not None:
+        return _stamp_ns(header)
+    layout = getattr(msg, "layout", None)
+    if layout is not None and layout.dim and layout.dim[0].label.startswith("t,"):
+        return int(round(float(msg.data[0]) * 1e9))
+    return logtime
+
+
+def read_topics(path: str, topics: list[str] | None = None) -> dict:
+    """{topic: {stamp: (numeric leaves, text leaves)}} for the chosen topics."""
+    ts = typestore()
+    reader = _reader(path)
+    conns = [c for c in reader.connections if topics is None or c.topic in topics]
+    out: dict = {c.topic: {} for c in conns}
+    for conn, logtime, raw in reader.messages(connections=conns):
+        msg = ts.deserialize_cdr(raw, conn.msgtype)
+        out[conn.topic][_key(msg, logtime)] = _leaves(msg)
+    reader.close()
+    return out
+
+
+@dataclass
+class FieldDiff:
+    max_abs: float = 0.0
+    sum_sq: float = 0.0
+    n: int = 0
+    violations: int = 0
+    worst_stamp: int = 0
+
+    @property
+    def rms(self) -> float:
+        return math.sqrt(self.sum_sq / self.n) if self.n else 0.0
+
+
+@dataclass
+class Comparison:
+    fields: dict = field(default_factory=dict)     # (topic, field) -> FieldDiff
+    missing: dict = field(default_factory=dict)    # topic -> stamps in A not in B
+    extra: dict = field(default_factory=dict)      # topic -> stamps in B not in A
+    text: dict = field(default_factory=dict)       # topic -> count of string mismatches
+    matched: dict = field(default_factory=dict)
+
+    def regression(self, allow_missing: bool = False) -> bool:
+        if any(d.violations for d in self.fields.values()) or any(self.text.values()):
+            return True
+        return not allow_missing and (any(self.missing.values()) or any(self.extra.values()))
+
+
+def compare(a_path: str, b_path: str, topics: list[str] | None = None, atol: float = 1e-9,
+            rtol: float = 1e-9, skip=("header.stamp.sec", "header.stamp.nanosec")) -> Comparison:
+    """Match the messages of each topic by stamp; per field the max and RMS difference."""
+    A, B = read_topics(a_path, topics), read_topics(b_path, topics)
+    res = Comparison()
+    for topic in sorted(set(A) | set(B)):
+        a, b = A.get(topic, {}), B.get(topic, {})
+        res.missing[topic] = sorted(set(a) - set(b))
+        res.extra[topic] = sorted(set(b) - set(a))
+        common = sorted(set(a) & set(b))
+        res.matched[topic] = len(common)
+        res.text[topic] = 0
+        for stamp in common:
+            (na, ta), (nb, tb) = a[stamp], b[stamp]
+            res.text[topic] += sum(ta.get(k) != tb.get(k) for k in set(ta) | set(tb))
+            for name in set(na) | set(nb):
+                if name in skip:
+                    continue
+                d = res.fields.setdefault((topic, name), FieldDiff())
+                if name not in na or name not in nb:
+                    d.violations += 1
+                    continue
+                x, y = na[name], nb[name]
+                diff = abs(x - y) if not (math.isnan(x) and math.isnan(y)) else 0.0
+                d.n += 1
+                d.sum_sq += diff * diff
+                if diff > d.max_abs or math.isnan(diff):
+                    d.max_abs, d.worst_stamp = diff, stamp
+                if not diff <= atol + rtol * abs(y):
+                    d.violations += 1
+    return res
+
+
+def plot_worst(comp: Comparison, a_path: str, b_path: str, png: str) -> str | None:
+    """Overlay of the channel with the largest difference relative to its range."""
+    if not comp.fields:
+        return None
+    A, B = read_topics(a_path), read_topics(b_path)
+
+    def score(item):
+        (topic, name), d = item
+        vals = [v[0].get(name, 0.0) for v in B.get(topic, {}).values()]
+        span = (max(vals) - min(vals)) if vals else 0.0
+        return d.max_abs / (span or 1.0)
+    (topic, name), _ = max(comp.fields.items(), key=score)
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for label, data, style in (("A " + a_path, A, "-"), ("B " + b_path, B, "--")):
+        series = sorted((s, v[0].get(name)) for s, v in data.get(topic, {}).items())
+        if series:
+            t0 = series[0][0]
+            ax.plot([(s - t0) * 1e-9 for s, _ in series], [v for _, v in series], style,
+                    label=label)
+    ax.set_xlabel("t [s] from the first message")
+    ax.set_ylabel(name)
+    ax.set_title(f"{topic}: {name} (largest relative difference)", fontsize=9)
+    ax.legend(fontsize=7)
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(png, dpi=110)
+    plt.close(fig)
+    return png
+
+
+# --- format check ----------------------------------------------------------------------------
+def check(path: str) -> list[str]:
+    """Problems with ``path`` as a rosbag2 Jazzy bag (empty list: it is fine).
+
+    Checked: metadata.yaml exists with ``rosbag2_bagfile_information`` version 9 (what Jazzy
+    writes); storage identifier ``mcap`` or ``sqlite3`` and its files present; every topic's
+    serialization format ``cdr`` and type_description_hash equal to the Jazzy RIHS01 hash of
+    its type; message counts in the metadata equal to the messages read; every message
+    decodes with the Jazzy definitions.
+    """
+    import yaml
+    problems = []
+    meta_path = os.path.join(path, "metadata.yaml")
+    if not os.path.isfile(meta_path):
+        return [f"{path}: no metadata.yaml: not a rosbag2 bag folder"]
+    with open(meta_path) as fh:
+        info = (yaml.safe_load(fh) or {}).get("rosbag2_bagfile_information", {})
+    if info.get("version") != 9:
+        problems.append(f"metadata version {info.get('version')!r}, Jazzy writes 9")
+    storage = info.get("storage_identifier")
+    if storage not in ("mcap", "sqlite3"):
+        problems.append(f"storage_identifier {storage!r} is not mcap or sqlite3")
+    for rel in info.get("relative_file_paths", []):
+        if not os.path.isfile(os.path.join(path, rel)):
+            problems.append(f"file {rel} listed in metadata.yaml is missing")
+    ts = typestore()
+    counts = {}
+    for entry in info.get("topics_with_message_count", []):
+        tm = entry.get("topic_metadata", {})
+        topic, msgtype = tm.get("name"), tm.get("type")
+        counts[topic] = entry.get("message_count")
+        if tm.get("serialization_format") != "cdr":
+            problems.append(f"{topic}: serialization format {tm.get('serialization_format')!r}")
+        try:
+            want = ts.hash_rihs01(msgtype)
+        except Exception:
+            problems.append(f"{topic}: type {msgtype!r} is not a ROS 2 Jazzy type")
+            continue
+        if tm.get("type_description_hash") != want:
+            problems.append(f"{topic}: type_description_hash {tm.get('type_description_hash')!r}"
+                            f" is not the Jazzy hash {want} of {msgtype}")
+    if problems:
+        return problems
+    try:
+        reader = _reader(path)
+        seen = {c.topic: 0 for c in reader.connections}
+        for conn, _, raw in reader.messages():
+            ts.deserialize_cdr(raw, conn.msgtype)
+            seen[conn.topic] += 1
+        reader.close()
+    except Exception as exc:
+        return [f"cannot read the messages: {exc}"]
+    for topic, n in counts.items():
+        if seen.get(topic) != n:
+            problems.append(f"{topic}: metadata says {n} messages, read {seen.get(topic)}")
+    return problems
+
+
+# --- synthetic inputs ------------------------------------------------------------------------
+def write_maneuver_inputs(path: str, maneuvers: dict, params, rate_hz: float = 100.0,
+                          duration: float = 8.0, fz: float = 8000.0, v_abs: float = 16.6,
+                          t0_ns: int = 100_000_000_000, storage: str = "mcap",
+                          world_frame: str = "odom") -> int:
+    """A bag of wheel states (``wheels/<w>/state``) that drive prescribed slips.
+
+    ``maneuvers``: {wheel: (alpha(t) [rad], kappa(t) [-])}. The wheel centre is lowered so
+    that the vertical deflection carries ``fz`` on ``params`` (a TireParameters); stamps
+    start at ``t0_ns`` and step by 1 / rate_hz. Returns the number of messages.
+    """
+    from . import magic_formula as mf
+    from .kinematics import upright_wheel_state
+    ts = typestore()
+    T = ts.types
+    Odo, Header, Time = (T["nav_msgs/msg/Odometry"], T["std_msgs/msg/Header"],
+                         T["builtin_interfaces/msg/Time"])
+    PWC, TWC = T["geometry_msgs/msg/PoseWithCovariance"], T["geometry_msgs/msg/TwistWithCovariance"]
+    Pose, Twist = T["geometry_msgs/msg/Pose"], T["geometry_msgs/msg/Twist"]
+    Point, Quat, V3 = (T["geometry_msgs/msg/Point"], T["geometry_msgs/msg/Quaternion"],
+                       T["geometry_msgs/msg/Vector3"])
+    re = mf.effective_rolling_radius(mf.Coefficients(params), fz, 0.0)
+    height = params.UNLOADED_RADIUS - fz / params.VERTICAL_STIFFNESS
+    zeros = np.zeros(36)
+    period = int(round(1e9 / rate_hz))
+    n = int(round(duration * rate_hz))
+    count = 0
+    with _writer(path, storage) as w:
+        conns = {wheel: w.add_connection(f"/{STATE.format(wheel)}", "nav_msgs/msg/Odometry",
+                                         typestore=ts) for wheel in maneuvers}
+        for k in range(n + 1):
+            t = k / rate_hz
+            stamp = t0_ns + k * period
+            sec, nsec = divmod(stamp, 1_000_000_000)
+            for wheel, (alpha, kappa) in maneuvers.items():
+                pos, q, lin, ang = upright_wheel_state(v_abs, alpha(t), kappa(t), height, re,
+                                                       x=v_abs * t)
+                msg = Odo(header=Header(stamp=Time(sec=sec, nanosec=nsec),
+                                        frame_id=world_frame),
+                          child_frame_id=wheel,
+                          pose=PWC(pose=Pose(position=Point(*pos), orientation=Quat(*q)),
+                                   covariance=zeros),
+                          twist=TWC(twist=Twist(linear=V3(*lin), angular=V3(*ang)),
+                                    covariance=zeros))
+                w.write(conns[wheel], stamp, ts.serialize_cdr(msg, "nav_msgs/msg/Odometry"))
+                count += 1
+    return count

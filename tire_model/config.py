@@ -1,0 +1,124 @@
+"""The node's configuration without ROS: defaults, validation, and the tires it builds.
+
+``tire_node`` declares these parameters with rclpy descriptors; ``tire-bag replay`` reads the
+same YAML file (the ``ros__parameters`` of ``/**`` or of ``tire_node``) and builds the same
+:class:`~tire_model.service.TireService`, so the two cannot drift apart.
+"""
+from __future__ import annotations
+
+from . import parameters
+from .service import TireService
+from .transient import Tire
+
+DEFAULT_WHEELS = ["front_left", "front_right", "rear_left", "rear_right"]
+# name: (default, description, (lo, hi) or choices or None, settable at run time)
+GLOBAL = {
+    "wheels": (DEFAULT_WHEELS, "wheel names; topics are wheels/<name>/...", None, False),
+    "rate_hz": (100.0, "timer rate [Hz] (a double: write 100.0)", (1.0, 10000.0), True),
+    "substep_s": (0.001, "model substep [s]", (1e-5, 0.1), False),
+    "model": ("transient", "tyre model", ("transient", "steady"), True),
+    "relaxation": ("pac2002", "relaxation lengths: report eq. 26-27 or 28-29",
+                   ("pac2002", "pacejka"), False),
+    "carcass_stiffness_x": (0.0, "C_Fx [N/m] for relaxation 'pacejka'", (0.0, 1e9), False),
+    "carcass_stiffness_y": (0.0, "C_Fy [N/m] for relaxation 'pacejka'", (0.0, 1e9), False),
+    "road_height": (0.0, "height of the flat road in the world frame [m]", (-1e4, 1e4), True),
+    "friction_scale": (1.0, "multiplies LMUX and LMUY", (0.01, 10.0), True),
+    "input_timeout_s": (0.5, "input older than this is stale [s]", (0.001, 3600.0), True),
+    "max_catchup_s": (1.0, "a clock jump forward beyond this resets the tyres [s]",
+                      (0.001, 3600.0), False),
+    "load_source": ("deflection", "vertical load: from the wheel pose over the road, or "
+                    "prescribed on wheels/<w>/load", ("deflection", "topic"), False),
+    "world_frame": ("odom", "frame_id the wheel states must be given in", None, False),
+    "input_reliability": ("best_effort", "QoS reliability of the subscriptions",
+                          ("best_effort", "reliable"), False),
+    "executor": ("events", "rclpy executor", ("events", "single_threaded"), False),
+}
+PER_WHEEL = {
+    "tir": ("default_car.tir", "path of the .tir file, or a shipped file's name"),
+    "side": (None, "mounted side: left, right, or empty for 'as the file'"),
+    "frame": (None, "child_frame_id of the wheel state (y axis = spin axis)"),
+}
+
+
+class ConfigError(ValueError):
+    """An invalid parameter: the message names it."""
+
+
+def wheel_defaults(wheel: str) -> dict:
+    side = "left" if "left" in wheel else ("right" if "right" in wheel else "")
+    return {"tir": "default_car.tir", "side": side, "frame": wheel}
+
+
+def check(name: str, value) -> None:
+    """Raise ConfigError if ``value`` is not valid for the global parameter ``name``."""
+    default, _, rule, _ = GLOBAL[name]
+    if isinstance(default, float):
+        if isinstance(value, bool) or not isinstance(value, float):
+            raise ConfigError(f"parameter '{name}' must be a double (write {value}.0 for an "
+                              f"integer), is {value!r}")
+        lo, hi = rule
+        if not lo <= value <= hi:
+            raise ConfigError(f"parameter '{name}' = {value} is outside [{lo}, {hi}]")
+    elif isinstance(rule, tuple) and value not in rule:
+        raise ConfigError(f"parameter '{name}' is {value!r}; expected one of "
+                          f"{', '.join(rule)}")
+
+
+def from_yaml(path: str) -> dict:
+    """Parameters of a node YAML file (``/**`` or ``tire_node`` entries), defaults filled in
+    and validated: {global name: value, 'wheel_cfg': {wheel: {tir, side, frame}}}."""
+    import yaml
+    try:
+        with open(path) as fh:
+            doc = yaml.safe_load(fh) or {}
+    except (OSError, yaml.YAMLError) as exc:
+        raise ConfigError(f"{path}: cannot read: {exc}") from None
+    raw: dict = {}
+    for key in ("/**", "tire_node", "/tire_node"):
+        raw.update((doc.get(key) or {}).get("ros__parameters", {}))
+    cfg = {name: raw.get(name, default) for name, (default, *_) in GLOBAL.items()}
+    for name in GLOBAL:
+        if name != "wheels":
+            check(name, cfg[name])
+    wheels = list(cfg["wheels"])
+    if not wheels or len(set(wheels)) != len(wheels):
+        raise ConfigError(f"parameter 'wheels' must be distinct names, is {wheels}")
+    cfg["wheel_cfg"] = {}
+    for w in wheels:
+        given = raw.get(w) or {}
+        merged = {**wheel_defaults(w), **{k: v for k, v in given.items() if k in PER_WHEEL}}
+        cfg["wheel_cfg"][w] = wheel_config(w, merged)
+    return cfg
+
+
+def wheel_config(wheel: str, values: dict) -> dict:
+    side = values.get("side") or ""
+    if side not in ("left", "right", ""):
+        raise ConfigError(f"parameter '{wheel}.side' is {side!r}; expected left, right or ''")
+    return {"tir": values["tir"], "side": side or None, "frame": values["frame"]}
+
+
+def make_tire(cfg: dict, wheel: str, params: parameters.TireParameters) -> Tire:
+    """The Tire of ``wheel`` as the node builds it."""
+    try:
+        return Tire(params, model=cfg["model"], relaxation_form=cfg["relaxation"],
+                    c_fx=cfg["carcass_stiffness_x"] or None,
+                    c_fy=cfg["carcass_stiffness_y"] or None,
+                    side=cfg["wheel_cfg"][wheel]["side"], friction_scale=cfg["friction_scale"])
+    except ValueError as exc:
+        raise ConfigError(f"wheel {wheel}: {exc}") from None
+
+
+def load_tires(cfg: dict, warn=None) -> dict[str, parameters.TireParameters]:
+    """The parameter files of every wheel (TirError names a broken one)."""
+    out = {}
+    for w, wc in cfg["wheel_cfg"].items():
+        out[w] = parameters.load(parameters.resolve(wc["tir"]))
+        for message in out[w].warnings if warn else ():
+            warn(message)
+    return out
+
+
+def build_service(cfg: dict, tir: dict[str, parameters.TireParameters]) -> TireService:
+    tires = {w: make_tire(cfg, w, tir[w]) for w in cfg["wheel_cfg"]}
+    return TireService(tires, cfg["substep_s"], cfg["input_timeout_s"], cfg["max_catchup_s"])
