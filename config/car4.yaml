@@ -6,7 +6,7 @@
     rate_hz: 100.0            # the report's 0.01 s
     substep_s: 0.001          # model step; each tick runs all substeps of the elapsed time
     model: transient          # or steady
-    relaxation: pac2002       # report eq. 26-27; 'pacejka' needs carcass_stiffness_x/y
+    relaxation: auto          # pac2002 (eq. 26-27) if the file has PTX/PTY, else pacejka (28-29)
     road_height: 0.0
     friction_scale: 1.0
     input_timeout_s: 0.5

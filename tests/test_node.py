@@ -258,3 +258,26 @@ def test_clean_shutdown(ros, sig):
     out, _ = proc.communicate(timeout=15)
     assert proc.returncode == 0, out
     assert "Traceback" not in out
+
+
+def test_mf62_file_in_the_node(ros):
+    from .conftest import shared_path
+    tir = shared_path("tir", "MagicFormula62_Parameters.tir")
+    ros.start("-p", "wheels:=[front_left]", "-p", "input_reliability:=reliable",
+              "-p", f"front_left.tir:={tir}", "-p", "front_left.pressure:=240000.0")
+    pub = ros.node.create_publisher(Odometry, "wheels/front_left/state", RELIABLE)
+    got = []
+    ros.node.create_subscription(WrenchStamped, "wheels/front_left/contact_wrench",
+                                 got.append, RELIABLE)
+    ros.spin_until(lambda: pub.get_subscription_count() > 0, 20, "discovery")
+    time.sleep(0.3)
+    t0 = time.time()
+    while not got:
+        assert time.time() - t0 < 15, "no wrench from the MF 6.2 tyre"
+        m = wheel_state(0.3, 1, "front_left")
+        m.pose.pose.position.z = 0.38     # the 6.2 tyre: R0 0.3943 m, 14 mm deflection
+        m.header.stamp.sec, m.header.stamp.nanosec = divmod(time.time_ns(), 10**9)
+        pub.publish(m)
+        ros.executor.spin_once(timeout_sec=0.02)
+    f = got[-1].wrench.force
+    assert f.z > 1000.0 and math.isfinite(f.y)

@@ -12,10 +12,9 @@ from .conftest import shared_path
 
 DEFAULT = parameters.shipped_file("default_car.tir")
 SUPPORTED = {"pac2002_235_60R16.tir", "pactest.tir", "MagicFormula52_Parameters.tir",
-             "HMMWV_Pac02Tire.tir", "Sedan_Pac02Tire.tir"}
-REFUSED = {"MagicFormula61_Parameters.tir": "MF 6.x not supported yet",
-           "MagicFormula62_Parameters.tir": "MF 6.x not supported yet",
-           "335_65R22_5_G275MSA_40psi.tir": r"MF-Tyre 5\.0 \(FITTYP 5 / 'MF_05'\) is not "
+             "HMMWV_Pac02Tire.tir", "Sedan_Pac02Tire.tir", "MagicFormula61_Parameters.tir",
+             "MagicFormula62_Parameters.tir"}
+REFUSED = {"335_65R22_5_G275MSA_40psi.tir": r"MF-Tyre 5\.0 \(FITTYP 5 / 'MF_05'\) is not "
                                             "supported"}
 
 
@@ -31,7 +30,7 @@ def test_every_shared_file_loads_or_is_refused_by_name():
         name = os.path.basename(f)
         if name in SUPPORTED:
             p = parameters.load(f)
-            assert p.format in ("PAC2002", "MF5.2")
+            assert p.format in ("PAC2002", "MF5.2", "MF6.1", "MF6.2")
             assert p.UNLOADED_RADIUS > 0
         else:
             with pytest.raises(TirError, match=REFUSED[name]) as exc:
@@ -74,6 +73,9 @@ def test_use_mode_decoding():
     assert m.fy and not m.fx
     m = parameters.UseMode.decode(14)
     assert m.combined and m.transient and not m.mirrored
+    m = parameters.UseMode.decode(124)            # MF-Tyre 6: smooth road, non-linear, combined
+    assert m.combined and m.transient and m.nonlinear and m.contact == 1 and not m.turn_slip
+    assert parameters.UseMode.decode(5).turn_slip
     with pytest.raises(TirError, match="USE_MODE 7"):
         parameters.UseMode.decode(7)
 

@@ -17,8 +17,10 @@ GLOBAL = {
     "rate_hz": (100.0, "timer rate [Hz] (a double: write 100.0)", (1.0, 10000.0), True),
     "substep_s": (0.001, "model substep [s]", (1e-5, 0.1), False),
     "model": ("transient", "tyre model", ("transient", "steady"), True),
-    "relaxation": ("pac2002", "relaxation lengths: report eq. 26-27 or 28-29",
-                   ("pac2002", "pacejka"), False),
+    "relaxation": ("auto", "relaxation lengths: report eq. 26-27 (pac2002), 28-29 (pacejka, "
+                   "carcass stiffness from the parameters or an MF 6.x file), auto: pac2002 "
+                   "if the file has PTX/PTY, else pacejka", ("auto", "pac2002", "pacejka"),
+                   False),
     "carcass_stiffness_x": (0.0, "C_Fx [N/m] for relaxation 'pacejka'", (0.0, 1e9), False),
     "carcass_stiffness_y": (0.0, "C_Fy [N/m] for relaxation 'pacejka'", (0.0, 1e9), False),
     "road_height": (0.0, "height of the flat road in the world frame [m]", (-1e4, 1e4), True),
@@ -37,6 +39,7 @@ PER_WHEEL = {
     "tir": ("default_car.tir", "path of the .tir file, or a shipped file's name"),
     "side": (None, "mounted side: left, right, or empty for 'as the file'"),
     "frame": (None, "child_frame_id of the wheel state (y axis = spin axis)"),
+    "pressure": (0.0, "inflation pressure [Pa] for MF 6.x files; 0: the file's INFLPRES"),
 }
 
 
@@ -46,7 +49,7 @@ class ConfigError(ValueError):
 
 def wheel_defaults(wheel: str) -> dict:
     side = "left" if "left" in wheel else ("right" if "right" in wheel else "")
-    return {"tir": "default_car.tir", "side": side, "frame": wheel}
+    return {"tir": "default_car.tir", "side": side, "frame": wheel, "pressure": 0.0}
 
 
 def check(name: str, value) -> None:
@@ -95,7 +98,13 @@ def wheel_config(wheel: str, values: dict) -> dict:
     side = values.get("side") or ""
     if side not in ("left", "right", ""):
         raise ConfigError(f"parameter '{wheel}.side' is {side!r}; expected left, right or ''")
-    return {"tir": values["tir"], "side": side or None, "frame": values["frame"]}
+    pressure = values.get("pressure", 0.0)
+    if isinstance(pressure, bool) or not isinstance(pressure, (int, float)) or pressure < 0 \
+            or pressure != pressure:
+        raise ConfigError(f"parameter '{wheel}.pressure' is {pressure!r}; expected a pressure "
+                          "in Pa >= 0 (0: the file's INFLPRES)")
+    return {"tir": values["tir"], "side": side or None, "frame": values["frame"],
+            "pressure": float(pressure) or None}
 
 
 def make_tire(cfg: dict, wheel: str, params: parameters.TireParameters) -> Tire:
@@ -104,7 +113,8 @@ def make_tire(cfg: dict, wheel: str, params: parameters.TireParameters) -> Tire:
         return Tire(params, model=cfg["model"], relaxation_form=cfg["relaxation"],
                     c_fx=cfg["carcass_stiffness_x"] or None,
                     c_fy=cfg["carcass_stiffness_y"] or None,
-                    side=cfg["wheel_cfg"][wheel]["side"], friction_scale=cfg["friction_scale"])
+                    side=cfg["wheel_cfg"][wheel]["side"], friction_scale=cfg["friction_scale"],
+                    pressure=cfg["wheel_cfg"][wheel]["pressure"])
     except ValueError as exc:
         raise ConfigError(f"wheel {wheel}: {exc}") from None
 

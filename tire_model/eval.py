@@ -3,7 +3,8 @@
     tire-eval --tir FILE --input IN.csv --output OUT.csv [--use-mode N] [--side left|right]
 
 IN.csv has a header and the columns ``fz`` [N], ``kappa`` [-], ``alpha`` [rad], ``gamma``
-[rad], ``vx`` [m/s], optionally ``omega`` [rad/s]. OUT.csv repeats them and adds ``fx, fy,
+[rad], ``vx`` [m/s], optionally ``omega`` [rad/s], ``pressure`` [Pa] (MF 6.x; default the
+file's INFLPRES) and ``phit`` [1/m] (turn slip, MF 6.x with turn slip; default 0). OUT.csv repeats them and adds ``fx, fy,
 mx, my, mz`` [N, N m]: ISO-W contact frame, forces of the road on the tyre, combined or not
 as the file's USE_MODE says unless ``--use-mode`` overrides it. Limits are applied as MF-Tyre
 applies them; the column ``flags`` says which (bits in ``tire_model.magic_formula.FLAGS``).
@@ -20,6 +21,7 @@ from . import frames, magic_formula as mf, parameters
 from .tir_reader import TirError
 
 INPUTS = ("fz", "kappa", "alpha", "gamma", "vx")
+OPTIONAL = ("omega", "pressure", "phit")
 OUTPUTS = ("fx", "fy", "mx", "my", "mz")
 
 
@@ -46,7 +48,7 @@ def read_inputs(path: str) -> dict[str, np.ndarray]:
         if missing:
             raise CsvError(f"{path}:1: missing column(s) {', '.join(missing)}; the header is "
                            f"{','.join(header)!r}, expected {','.join(INPUTS)}[,omega]")
-        wanted = list(INPUTS) + (["omega"] if "omega" in header else [])
+        wanted = list(INPUTS) + [c for c in OPTIONAL if c in header]
         idx = {c: header.index(c) for c in wanted}
         cols: dict[str, list[float]] = {c: [] for c in wanted}
         try:
@@ -83,8 +85,17 @@ def run(tir: str, input_csv: str, output_csv: str, use_mode: int | None = None,
                             if use_mode is None else use_mode < 0)
     coeffs = mf.Coefficients(params, side=sign, use_mode=use_mode)
     cols = read_inputs(input_csv)
+    if "pressure" in cols and not coeffs.MF6:
+        print(f"tire-eval: warning: {params.path} is {params.format}: it has no pressure "
+              "terms, the pressure column is ignored", file=sys.stderr)
+    if "pressure" in cols and np.any(cols["pressure"] <= 0):
+        raise CsvError(f"{input_csv}: column pressure: values must be positive [Pa]")
+    if "phit" in cols and np.any(cols["phit"] != 0.0) and not coeffs.TURN_SLIP:
+        raise CsvError(f"{input_csv}: column phit: turn slip needs an MF 6.x file with turn-"
+                       "slip coefficients and --use-mode 5 (or a file USE_MODE ending in 5)")
     res = mf.evaluate_array(coeffs, cols["fz"], cols["kappa"], cols["alpha"], cols["gamma"],
-                            cols["vx"], cols.get("omega"))
+                            cols["vx"], cols.get("omega"), pressure=cols.get("pressure"),
+                            phit=cols.get("phit"))
     names = list(cols) + list(OUTPUTS) + ["flags"]
     data = [cols[c] for c in cols] + [getattr(res, c) for c in OUTPUTS]
     with open(output_csv, "w", newline="") as fh:
@@ -98,10 +109,12 @@ def run(tir: str, input_csv: str, output_csv: str, use_mode: int | None = None,
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="tire-eval", description=__doc__.split("\n\n")[0])
     ap.add_argument("--tir", required=True, help=".tir file, or the name of a shipped one")
-    ap.add_argument("--input", required=True, help="CSV with fz,kappa,alpha,gamma,vx[,omega]")
+    ap.add_argument("--input", required=True,
+                    help="CSV with fz,kappa,alpha,gamma,vx[,omega][,pressure][,phit]")
     ap.add_argument("--output", required=True, help="CSV to write")
     ap.add_argument("--use-mode", type=int, default=None,
-                    help="override the file's USE_MODE (3 uncombined, 4 combined, ...)")
+                    help="override the file's USE_MODE (3 uncombined, 4 combined, 5 combined "
+                         "with turn slip, ...)")
     ap.add_argument("--side", choices=frames.SIDES, default=None,
                     help="side the tyre is mounted on (default: as in the file)")
     args = ap.parse_args(argv)

@@ -33,9 +33,13 @@ from .parameters import TireParameters
 # Bits of MFResult.flags.
 FZ_ABOVE_MAX, FZ_BELOW_MIN, KAPPA_LIMITED, ALPHA_LIMITED, GAMMA_LIMITED, LOW_SPEED = (
     1, 2, 4, 8, 16, 32)
+PRESSURE_LIMITED = 512
 FLAGS = {"fz_above_max": FZ_ABOVE_MAX, "fz_below_min": FZ_BELOW_MIN,
          "kappa_limited": KAPPA_LIMITED, "alpha_limited": ALPHA_LIMITED,
-         "gamma_limited": GAMMA_LIMITED, "low_speed": LOW_SPEED}
+         "gamma_limited": GAMMA_LIMITED, "low_speed": LOW_SPEED,
+         "pressure_limited": PRESSURE_LIMITED}
+TURN_SLIP_KEYS = ("PDXP1 PDXP2 PDXP3 PKYP1 PDYP1 PDYP2 PDYP3 PDYP4 PHYP1 PHYP2 PHYP3 PHYP4 "
+                  "PECP1 PECP2 QDTP1 QCRP1 QCRP2 QBRP1 QDRP1").split()
 
 EPS = 1e-6  # [P] eq. 4.E6a: the small number that keeps denominators away from zero
 
@@ -83,7 +87,21 @@ class Coefficients:
         self.CX, self.CY = self.PCX1 * self.LCX, self.PCY1 * self.LCY      # 4.E11, 4.E21
         self.DT_SCALE = self.UNLOADED_RADIUS / self.FZ0P * self.LTR       # 4.E42
         self.INV_VXLOW = 1.0 / self.VXLOW
-        self.MX_EXTENDED = any(self.__dict__[k] != 0.0 for k in ("QSX4", "QSX10"))
+        self.MX_EXTENDED = any(self.__dict__[k] != 0.0
+                               for k in ("QSX4", "QSX10", "QSX12", "QSX13", "QSX14"))
+        self.MF6 = params.format.startswith("MF6")
+        self.TURN_SLIP = mode.turn_slip
+        if self.TURN_SLIP:
+            missing = [k for k in TURN_SLIP_KEYS if k not in params.unused
+                       and k not in params.values]
+            if not self.MF6 or missing:
+                raise ValueError(f"{params.path}: turn slip (USE_MODE {mode.code}) needs an MF "
+                                 "6.x file with the turn-slip coefficients"
+                                 + (f"; missing: {', '.join(missing)}" if missing else ""))
+            for k in TURN_SLIP_KEYS:                      # read, not part of MF 5.2
+                self.__dict__[k] = float(params.values.get(k, params.unused.get(k)))
+        # normalised pressure increment at the file's inflation pressure [P] 4.E2b
+        self.DPI0 = (self.INFLPRES - self.NOMPRES) / self.NOMPRES if self.MF6 else 0.0
 
 
 def _build(xp):
@@ -93,18 +111,28 @@ def _build(xp):
         xp.fabs, xp.sign, xp.sgn1, xp.clip, xp.minimum, xp.maximum)
     PI = math.pi
 
-    def kxk(c: Coefficients, Fz, dfz):
-        """Longitudinal slip stiffness K_xk [N], [P] 4.E15."""
-        return Fz * (c.PKX1 + c.PKX2 * dfz) * exp(c.PKX3 * dfz) * c.LKX
+    def kxk(c: Coefficients, Fz, dfz, dpi=None):
+        """Longitudinal slip stiffness K_xk [N], [P] 4.E15 (pressure: MF 6.1)."""
+        dpi = c.DPI0 if dpi is None else dpi
+        return (Fz * (c.PKX1 + c.PKX2 * dfz) * exp(c.PKX3 * dfz)
+                * (1.0 + c.PPX1 * dpi + c.PPX2 * dpi * dpi) * c.LKX)
 
-    def kya(c: Coefficients, Fz, gy):
-        """Cornering stiffness K_ya [N/rad], [P] 4.E25 in the MF 5.2 form (PKY4 = 2) [A]."""
+    def kya(c: Coefficients, Fz, gy, dpi=None):
+        """Cornering stiffness K_ya [N/rad], [P] 4.E25; MF 5.2 has PKY4 = 2 and no PKY5 [A]."""
+        if c.MF6:
+            dpi = c.DPI0 if dpi is None else dpi
+            return (c.PKY1 * c.FZ0P * (1.0 + c.PPY1 * dpi) * (1.0 - c.PKY3 * fabs(gy))
+                    * sin(c.PKY4 * atan(Fz / c.FZ0P / ((c.PKY2 + c.PKY5 * gy * gy)
+                                                       * (1.0 + c.PPY2 * dpi)))) * c.LKY)
         u = Fz / (c.PKY2 * c.FZ0P)                              # sin(2 atan u) = 2u/(1+u^2)
         return c.PKY1 * c.FZ0P * (2.0 * u / (1.0 + u * u)) * (1.0 - c.PKY3 * fabs(gy)) * c.LKY
 
-    def rolling_radius(c: Coefficients, fz, omega):
-        """Effective rolling radius R_e [m] [A]; ``omega`` [rad/s] matters only if Q_V1 != 0."""
-        rho_term = (c.FNOMIN / c.VERTICAL_STIFFNESS) * (
+    def rolling_radius(c: Coefficients, fz, omega, dpi=None):
+        """Effective rolling radius R_e [m] [A]; ``omega`` [rad/s] matters only if Q_V1 != 0.
+        MF 6.1: the vertical stiffness grows with pressure (PFZ1)."""
+        dpi = c.DPI0 if dpi is None else dpi
+        cz = c.VERTICAL_STIFFNESS * (1.0 + c.PFZ1 * dpi)
+        rho_term = (c.FNOMIN / cz) * (
             c.DREFF * atan(c.BREFF * fz / c.FNOMIN) + c.FREFF * fz / c.FNOMIN)
         r_omega = c.UNLOADED_RADIUS * c.Q_RE0
         if c.Q_V1 != 0.0:
@@ -113,7 +141,7 @@ def _build(xp):
         return r_omega - rho_term
 
     def evaluate(c: Coefficients, fz, kappa, alpha, gamma, vx, omega=None, limits=True,
-                 reduce_slips=True):
+                 reduce_slips=True, pressure=None, phit=None, phi=None):
         s = c.side
         alpha = s * alpha                                       # mirrored tyre: y -> -y
         gamma = s * gamma
@@ -137,7 +165,7 @@ def _build(xp):
                      + (k_lim != kappa) * KAPPA_LIMITED + (a_lim != alpha) * ALPHA_LIMITED
                      + (g_lim != gamma) * GAMMA_LIMITED + (lin < 1.0) * LOW_SPEED)
             alpha, gamma, kappa = a_lim, g_lim, k_lim
-            lowload = minimum(Fz / c.FZMIN, 1.0)                # [T] below FZMIN
+            lowload = minimum(Fz / c.FZMIN, 1.0) if c.FZMIN > 0.0 else 1.0  # [T] < FZMIN
             Fz_mz = (u_fz > 0.0) * maximum(Fz, c.FZMIN)         # [T] Mz uses Fz >= FZMIN
         else:
             smooth, lowload, Fz, Fz_mz, flags = 1.0, 1.0, u_fz, u_fz, 0 * u_fz
@@ -146,6 +174,35 @@ def _build(xp):
         # ---- basic quantities [P] 4.E1-4.E8 ------------------------------------------
         Fz0p = c.FZ0P
         dfz = (Fz - Fz0p) / Fz0p                                # 4.E2a
+        if c.MF6:                                               # inflation pressure [Pa]
+            press = c.INFLPRES if pressure is None else pressure
+            if limits:
+                p_lim = clip(press, c.PRESMIN, c.PRESMAX)
+                flags = flags + (p_lim != press) * PRESSURE_LIMITED
+                press = p_lim
+            dpi = (press - c.NOMPRES) / c.NOMPRES               # 4.E2b
+        else:
+            press, dpi = c.NOMPRES, 0.0
+        if c.TURN_SLIP:   # spin slip [1/m], [P] 4.75-4.76 (phit = -yaw rate / V_c)
+            eps_g = c.PECP1 * (1.0 + c.PECP2 * dfz)             # 4.90
+            pt = 0.0 if phit is None else s * phit              # mirrored tyre: yaw too
+            if phi is None:   # gamma is already the (mirrored) tyre's own
+                w = omega
+                if w is None:
+                    w = (vx + u_kappa * ax) / rolling_radius(c, u_fz, 0.0, dpi)
+                vcp = maximum(sqrt(vx * vx + (tan(alpha) * ax) ** 2), c.VXLOW)
+                phi = (pt * vcp + (1.0 - eps_g) * w * sin(gamma)) / vcp
+            else:
+                phi = s * phi
+            r0phi = c.UNLOADED_RADIUS * phi
+            Bxp = c.PDXP1 * (1.0 + c.PDXP2 * dfz) / sqrt(1.0 + (c.PDXP3 * kappa) ** 2)  # 4.106
+            zeta1 = 1.0 / sqrt(1.0 + (Bxp * r0phi) ** 2)       # 4.105: cos(atan(.))
+            Byp = c.PDYP1 * (1.0 + c.PDYP2 * dfz) / sqrt(1.0 + (c.PDYP3 * tan(alpha)) ** 2)
+            ar0 = fabs(r0phi)
+            zeta2 = 1.0 / sqrt(1.0 + (Byp * (ar0 + c.PDYP4 * sqrt(ar0))) ** 2)  # 4.77-4.78
+            zeta3 = 1.0 / sqrt(1.0 + (c.PKYP1 * r0phi * r0phi) ** 2)            # 4.79
+        else:
+            zeta1 = zeta2 = zeta3 = 1.0
         Vsy = tan(alpha) * ax                                   # 4.E3 (alpha* = alpha)
         Vs = sqrt((kappa * ax) ** 2 + Vsy ** 2)                 # 4.E5, 3.39
         Vc = sqrt(vx * vx + Vsy * Vsy)
@@ -156,12 +213,13 @@ def _build(xp):
 
         # ---- pure longitudinal force Fx0 [P] 4.E9-4.E18 ------------------------------
         Cx = c.CX                                               # 4.E11
-        mux = (c.PDX1 + c.PDX2 * dfz) * (1.0 - c.PDX3 * gx * gx) * lmux   # 4.E13
-        Dx = mux * Fz                                           # 4.E12
-        Kxk = kxk(c, Fz, dfz)                                   # 4.E15
+        mux = ((c.PDX1 + c.PDX2 * dfz) * (1.0 + c.PPX3 * dpi + c.PPX4 * dpi * dpi)
+               * (1.0 - c.PDX3 * gx * gx) * lmux)                # 4.E13
+        Dx = mux * Fz * zeta1                                   # 4.E12
+        Kxk = kxk(c, Fz, dfz, dpi)                              # 4.E15
         Bx = Kxk / (Cx * Dx + EPS * sgn1(Dx))                   # 4.E16
         SHx = (c.PHX1 + c.PHX2 * dfz) * c.LHX * smooth * dirn   # 4.E17
-        SVx = Fz * (c.PVX1 + c.PVX2 * dfz) * c.LVX * lmux * smooth * dirn  # 4.E18
+        SVx = Fz * (c.PVX1 + c.PVX2 * dfz) * c.LVX * lmux * smooth * dirn * zeta1  # 4.E18
         kx = kappa + SHx                                        # 4.E10
         Ex = minimum((c.PEX1 + c.PEX2 * dfz + c.PEX3 * dfz * dfz)
                      * (1.0 - c.PEX4 * sign(kx)) * c.LEX, 1.0)  # 4.E14, Ex <= 1
@@ -169,22 +227,44 @@ def _build(xp):
         Fx0 = Dx * sin(Cx * atan(bk - Ex * (bk - atan(bk)))) + SVx        # 4.E9
 
         # ---- pure lateral force Fy0 [P] 4.E19-4.E30, MF 5.2 forms [A] ----------------
-        Kya = kya(c, Fz, gy)                                    # 4.E25 [A]
-        SHy = ((c.PHY1 + c.PHY2 * dfz) * c.LHY + c.PHY3 * gy) * smooth * dirn   # [A] S_Hy
-        SVy = (Fz * ((c.PVY1 + c.PVY2 * dfz) * c.LVY + (c.PVY3 + c.PVY4 * dfz) * gy)
-               * lmuy * smooth * dirn)                          # [A] S_Vy (4.E28-4.E29)
+        Kya = kya(c, Fz, gy, dpi) * zeta3                       # 4.E25 [A]
+        Kyap = Kya + EPS * sgn1(Kya)                            # 4.E39
+        if c.MF6:
+            SVyg = Fz * (c.PVY3 + c.PVY4 * dfz) * gy * c.LKYC * lmuy * zeta2  # 4.E28
+            Kyg0 = Fz * (c.PKY6 + c.PKY7 * dfz) * (1.0 + c.PPY5 * dpi) * c.LKYC  # 4.E30
+            if c.TURN_SLIP:   # camber acts through spin: zeta0 = 0, zeta4 (4.E84) [P]
+                Kya0p = kya(c, Fz, 0.0, dpi) * zeta3
+                Kya0p = Kya0p + EPS * sgn1(Kya0p)
+                Chp = c.PHYP1                                   # 4.E85
+                Dhp = (c.PHYP2 + c.PHYP3 * dfz) * dirn          # 4.E86
+                Ehp = minimum(c.PHYP4, 1.0)                     # 4.E87
+                Bhp = Kyg0 / (1.0 - eps_g) / (Chp * Dhp * Kya0p)  # 4.E88-4.89
+                bh = Bhp * r0phi
+                SHyp = Dhp * sin(Chp * atan(bh - Ehp * (bh - atan(bh))))        # 4.E80
+                zeta4 = 1.0 + SHyp - SVyg / Kyap                # 4.E84
+                SHy = ((c.PHY1 + c.PHY2 * dfz) * c.LHY + zeta4 - 1.0) * smooth * dirn
+            else:
+                SHy = ((c.PHY1 + c.PHY2 * dfz) * c.LHY
+                       + (Kyg0 * gy - SVyg) / Kyap) * smooth * dirn               # 4.E27
+            SVy = (Fz * (c.PVY1 + c.PVY2 * dfz) * c.LVY * lmuy * zeta2
+                   + SVyg) * smooth * dirn                                        # 4.E29
+        else:
+            SHy = ((c.PHY1 + c.PHY2 * dfz) * c.LHY + c.PHY3 * gy) * smooth * dirn  # [A] S_Hy
+            SVy = (Fz * ((c.PVY1 + c.PVY2 * dfz) * c.LVY + (c.PVY3 + c.PVY4 * dfz) * gy)
+                   * lmuy * smooth * dirn)                      # [A] S_Vy
         ay = alpha + SHy                                        # 4.E20
         Cy = c.CY                                               # 4.E21
-        muy = (c.PDY1 + c.PDY2 * dfz) * (1.0 - c.PDY3 * gy * gy) * lmuy   # 4.E23
-        Dy = muy * Fz                                           # 4.E22
-        Ey = minimum((c.PEY1 + c.PEY2 * dfz) * (1.0 - (c.PEY3 + c.PEY4 * gy) * sign(ay))
+        muy = ((c.PDY1 + c.PDY2 * dfz) * (1.0 + c.PPY3 * dpi + c.PPY4 * dpi * dpi)
+               * (1.0 - c.PDY3 * gy * gy) * lmuy)                # 4.E23
+        Dy = muy * Fz * zeta2                                   # 4.E22
+        Ey = minimum((c.PEY1 + c.PEY2 * dfz)
+                     * (1.0 + c.PEY5 * gy * gy - (c.PEY3 + c.PEY4 * gy) * sign(ay))
                      * c.LEY, 1.0)                              # 4.E24, Ey <= 1
         By = Kya / (Cy * Dy + EPS * sgn1(Dy))                   # 4.E26
         ba = By * ay
         Fy0 = Dy * sin(Cy * atan(ba - Ey * (ba - atan(ba)))) + SVy        # 4.E19
 
         # ---- aligning torque ingredients [P] 4.E31-4.E47 -----------------------------
-        Kyap = Kya + EPS * sgn1(Kya)                            # 4.E39
         SHf = SHy + SVy / Kyap                                  # 4.E38
         ar = alpha + SHf                                        # 4.E37
         SHt = c.QHZ1 + c.QHZ2 * dfz + (c.QHZ3 + c.QHZ4 * dfz) * gz        # 4.E35
@@ -192,19 +272,38 @@ def _build(xp):
         Bt = ((c.QBZ1 + c.QBZ2 * dfz + c.QBZ3 * dfz * dfz)
               * (1.0 + c.QBZ4 * gz + c.QBZ5 * fabs(gz)) * c.LKY / lmuy)   # 4.E40 [A]
         Ct = c.QCZ1                                             # 4.E41
-        Dt = (Fz_mz * (c.QDZ1 + c.QDZ2 * dfz) * (1.0 + c.QDZ3 * gz + c.QDZ4 * gz * gz)
-              * c.DT_SCALE)                                     # 4.E42 [A]
+        Dt = (Fz_mz * (c.QDZ1 + c.QDZ2 * dfz) * (1.0 - c.PPZ1 * dpi)
+              * (1.0 + c.QDZ3 * gz + c.QDZ4 * gz * gz) * c.DT_SCALE)   # 4.E42 [A]
+        if c.TURN_SLIP:
+            Dt = Dt / sqrt(1.0 + (c.QDTP1 * r0phi) ** 2)       # zeta5, 4.E91
         Et = minimum((c.QEZ1 + c.QEZ2 * dfz + c.QEZ3 * dfz * dfz)
                      * (1.0 + (c.QEZ4 + c.QEZ5 * gz) * (2.0 / PI) * atan(Bt * Ct * at)),
                      1.0)                                       # 4.E44, Et <= 1
         Br = c.QBZ9 * c.LKY / lmuy + c.QBZ10 * By * Cy          # 4.E45
-        Dr = (Fz_mz * c.UNLOADED_RADIUS * ((c.QDZ6 + c.QDZ7 * dfz) * c.LRES
-                                           + (c.QDZ8 + c.QDZ9 * dfz) * gz)
-              * lmuy * sign(vx) * cos(alpha))                   # 4.E47 [A]
+        if c.TURN_SLIP:   # residual torque from spin: zeta0 = 0, zeta2, zeta6, zeta8 [P]
+            Br = Br / sqrt(1.0 + (c.QBRP1 * r0phi) ** 2)       # zeta6, 4.E102
+            Mzp_inf = maximum(c.QCRP1 * fabs(muy) * c.UNLOADED_RADIUS * Fz
+                              * sqrt(Fz / Fz0p) * c.LMP, 1e-6)  # 4.E95 (> 0)
+            Cdrp = c.QDRP1                                      # 4.E96
+            Ddrp = Mzp_inf / sin(0.5 * PI * Cdrp)               # 4.E94
+            Kzgr0 = (Fz * c.UNLOADED_RADIUS * (c.QDZ8 + c.QDZ9 * dfz
+                                               + (c.QDZ10 + c.QDZ11 * dfz) * fabs(gz))
+                     * c.LKZC)                                  # 4.E99
+            Bdrp = Kzgr0 / (Cdrp * Ddrp * (1.0 - eps_g))       # 4.E97
+            Drp = Ddrp * sin(Cdrp * atan(Bdrp * r0phi))         # 4.E93
+            Dr = (Fz_mz * c.UNLOADED_RADIUS * (c.QDZ6 + c.QDZ7 * dfz) * c.LRES * zeta2
+                  * lmuy * sign(vx) * cos(alpha) + Drp)         # 4.E47, zeta8 = 1 + Drp
+        else:
+            Dr = (Fz_mz * c.UNLOADED_RADIUS
+                  * ((c.QDZ6 + c.QDZ7 * dfz) * c.LRES
+                     + ((c.QDZ8 + c.QDZ9 * dfz) * (1.0 + c.PPZ2 * dpi)
+                        + (c.QDZ10 + c.QDZ11 * dfz) * fabs(gz)) * gz * c.LKZC)
+                  * lmuy * sign(vx) * cos(alpha))               # 4.E47 [A]
 
         # ---- combined slip [P] 4.E50-4.E67, or uncombined (USE_MODE 3) ---------------
         if c.combined:
-            Bxa = c.RBX1 * c.LXAL / sqrt(1.0 + (c.RBX2 * kappa) ** 2)   # 4.E54
+            Bxa = ((c.RBX1 + c.RBX3 * gx * gx) * c.LXAL
+                   / sqrt(1.0 + (c.RBX2 * kappa) ** 2))         # 4.E54
             Cxa = c.RCX1                                        # 4.E55
             Exa = minimum(c.REX1 + c.REX2 * dfz, 1.0)           # 4.E56
             SHxa = c.RHX1                                       # 4.E57
@@ -213,10 +312,11 @@ def _build(xp):
             Gxa = (cos(Cxa * atan(b1 - Exa * (b1 - atan(b1))))
                    / cos(Cxa * atan(b0 - Exa * (b0 - atan(b0)))))          # 4.E51-4.E52
             Fx = Gxa * Fx0                                      # 4.E50
-            DVyk = (muy * Fz * (c.RVY1 + c.RVY2 * dfz + c.RVY3 * gy)
+            DVyk = (muy * Fz * (c.RVY1 + c.RVY2 * dfz + c.RVY3 * gy) * zeta2
                     / sqrt(1.0 + (c.RVY4 * alpha) ** 2))        # 4.E67
             SVyk = DVyk * sin(c.RVY5 * atan(c.RVY6 * kappa)) * c.LVYKA * smooth   # 4.E66
-            Byk = c.RBY1 * c.LYKA / sqrt(1.0 + (c.RBY2 * (alpha - c.RBY3)) ** 2)  # 4.E62
+            Byk = ((c.RBY1 + c.RBY4 * gy * gy) * c.LYKA
+                   / sqrt(1.0 + (c.RBY2 * (alpha - c.RBY3)) ** 2))  # 4.E62
             Cyk = c.RCY1                                        # 4.E63
             Eyk = minimum(c.REY1 + c.REY2 * dfz, 1.0)           # 4.E64
             SHyk = c.RHY1 + c.RHY2 * dfz                        # 4.E65
@@ -231,40 +331,73 @@ def _build(xp):
             s_arm = (c.UNLOADED_RADIUS * (c.SSZ1 + c.SSZ2 * (Fy / Fz0p)
                                           + (c.SSZ3 + c.SSZ4 * dfz) * gz) * c.LS)  # 4.E76
         else:
-            Fx, Fy, SVyk, ar_eq, at_eq, s_arm = Fx0, Fy0, 0.0, ar, at, 0.0
+            Fx, Fy, SVyk, ar_eq, at_eq, s_arm, Gyk = Fx0, Fy0, 0.0, ar, at, 0.0, 1.0
         bt = Bt * at_eq
         t = Dt * cos(Ct * atan(bt - Et * (bt - atan(bt)))) * cos_ap * smooth  # 4.E73
-        Mzr = Dr * smooth / sqrt(1.0 + (Br * ar_eq) ** 2)       # 4.E75 (Cr = 1, 4.E46)
+        if c.TURN_SLIP:   # Cr = zeta7 (4.E46, 4.E103-4.E104)
+            Mzp90 = Mzp_inf * (2.0 / PI) * atan(c.QCRP2 * c.UNLOADED_RADIUS * fabs(pt)) * Gyk
+            zeta7 = (2.0 / PI) * xp.acos(clip(Mzp90 / maximum(fabs(Drp), 1e-12), -1.0, 1.0))
+            Mzr = Dr * smooth * cos(zeta7 * atan(Br * ar_eq))   # 4.E75
+        else:
+            Mzr = Dr * smooth / sqrt(1.0 + (Br * ar_eq) ** 2)   # 4.E75 (Cr = 1, 4.E46)
         Fx = Fx * c.on_x
         Fy = Fy * c.on_y
-        Mz = (-t * (Fy - SVyk * c.on_y) + Mzr + s_arm * Fx) * c.on_y       # [A] Mz, F'y
+        if c.MF6:   # F'y = G_yk Fy0 at gamma = 0: 4.E74, 4.E71-4.E72
+            Kya0 = kya(c, Fz, 0.0, dpi)
+            SHy0 = (c.PHY1 + c.PHY2 * dfz) * c.LHY * smooth * dirn
+            SVy0 = Fz * (c.PVY1 + c.PVY2 * dfz) * c.LVY * lmuy * smooth * dirn
+            ay0 = alpha + SHy0
+            Dy0 = (c.PDY1 + c.PDY2 * dfz) * (1.0 + c.PPY3 * dpi + c.PPY4 * dpi * dpi) * lmuy * Fz
+            Ey0 = minimum((c.PEY1 + c.PEY2 * dfz) * (1.0 - c.PEY3 * sign(ay0)) * c.LEY, 1.0)
+            b0 = Kya0 / (Cy * Dy0 + EPS * sgn1(Dy0)) * ay0
+            Fy_prime = Gyk * (Dy0 * sin(Cy * atan(b0 - Ey0 * (b0 - atan(b0)))) + SVy0)
+        else:       # MF 5.2 / PAC2002: F'y = Fy - S_Vyk [A]
+            Fy_prime = Fy - SVyk
+        Mz = (-t * Fy_prime * c.on_y + Mzr + s_arm * Fx) * c.on_y    # 4.E71
 
         # ---- overturning and rolling resistance moments ------------------------------
         Fz0 = c.FNOMIN
         Fz_mx = Fz * lowload * lowload                          # [T] below FZMIN
-        mx = c.QSX1 * c.LVMX - c.QSX2 * gamma + c.QSX3 * Fy / Fz0        # [A] Mx
+        mx = (c.QSX1 * c.LVMX - c.QSX2 * gamma * (1.0 + c.PPMX1 * dpi)
+              + c.QSX3 * Fy / Fz0)                              # [A] Mx, [P] 4.E69
         if c.MX_EXTENDED:                                       # QSX4..QSX11 terms [A], [T]
             mx = (mx + c.QSX4 * cos(c.QSX5 * atan((c.QSX6 * Fz_mx / Fz0) ** 2))
                   * sin(c.QSX7 * gamma + c.QSX8 * atan(c.QSX9 * Fy / Fz0))
                   + c.QSX10 * atan(c.QSX11 * Fz_mx / Fz0) * gamma)
-        Mx = c.UNLOADED_RADIUS * Fz_mx * c.LMX * mx * c.on_y
+        Mx = c.UNLOADED_RADIUS * Fz_mx * c.LMX * mx
+        if c.MX_EXTENDED:                                       # MF 6.1 QSX12..QSX14 [T]
+            Mx = Mx + c.UNLOADED_RADIUS * c.LMX * (Fy * (c.QSX13 + c.QSX14 * fabs(gamma))
+                                                   - Fz_mx * c.QSX12 * gamma * fabs(gamma))
+        Mx = Mx * c.on_y
         # effective rolling radius; spin from the slip (report eq. 1) unless given
         v_roll = vx + u_kappa * ax                              # omega * Re
         if omega is None:
-            Re = rolling_radius(c, u_fz, 0.0)
-            if c.Q_V1 != 0.0:                                   # one fixed-point pass
-                Re = rolling_radius(c, u_fz, v_roll / Re)
+            Re = rolling_radius(c, u_fz, 0.0, dpi)
+            if c.Q_V1 != 0.0:      # R_e depends on the spin it defines: fixed-point iteration
+                for _ in range(20):
+                    new = rolling_radius(c, u_fz, v_roll / Re, dpi)
+                    done = not xp.any(fabs(new - Re) > 1e-13)
+                    Re = new
+                    if done:
+                        break
         else:
-            Re = rolling_radius(c, u_fz, omega)
+            Re = rolling_radius(c, u_fz, omega, dpi)
             v_roll = omega * Re
         vv = vx / c.LONGVL
         # [T] rolling-direction ramp: sin(pi/2 * v_roll/VXLOW), exactly +-1 beyond VXLOW
         ramp = clip(v_roll * c.INV_VXLOW, -1.0, 1.0)
         if xp.any(fabs(ramp) < 1.0):
             ramp = sin(0.5 * PI * ramp)
-        My = (-c.UNLOADED_RADIUS * Fz * lowload * c.LMY
-              * (c.QSY1 + c.QSY2 * Fx / Fz0 + c.QSY3 * fabs(vv) + c.QSY4 * vv ** 4)
-              * ramp) * c.on_x                                  # [A] My
+        if c.MF6:   # [P] 4.E70 in the form of the MF 6.1 paper (A48), with Fz0 in front [T]
+            fzr = Fz * lowload / Fz0
+            My = (-c.UNLOADED_RADIUS * Fz0 * c.LMY
+                  * (c.QSY1 + c.QSY2 * Fx / Fz0 + c.QSY3 * fabs(vv) + c.QSY4 * vv ** 4
+                     + (c.QSY5 + c.QSY6 * fzr) * gamma * gamma)
+                  * (fzr ** c.QSY7 * (press / c.NOMPRES) ** c.QSY8) * ramp) * c.on_x
+        else:
+            My = (-c.UNLOADED_RADIUS * Fz * lowload * c.LMY
+                  * (c.QSY1 + c.QSY2 * Fx / Fz0 + c.QSY3 * fabs(vv) + c.QSY4 * vv ** 4)
+                  * ramp) * c.on_x                              # [A] My
         return MFResult(Fx, s * Fy, s * Mx, My, s * Mz, Fz, kappa, s * alpha, s * gamma, Kxk,
                         Kya, mux, muy, t, Mzr, Re, flags)
 
@@ -274,6 +407,7 @@ def _build(xp):
 class _Scalar:
     sin, cos, tan, atan, exp, sqrt, fabs = (math.sin, math.cos, math.tan, math.atan, math.exp,
                                             math.sqrt, abs)
+    acos = math.acos
     minimum, maximum, any = min, max, bool
 
     @staticmethod
@@ -290,6 +424,7 @@ class _Scalar:
 class _Array:
     sin, cos, tan, atan, exp, sqrt, fabs = (np.sin, np.cos, np.tan, np.arctan, np.exp, np.sqrt,
                                             np.abs)
+    acos = np.arccos
     minimum, maximum, sign, any = np.minimum, np.maximum, np.sign, np.any
     sgn1 = staticmethod(partial(np.copysign, 1.0))
 
@@ -300,12 +435,13 @@ class _Array:
 
 _evaluate_scalar, slip_stiffness_x, cornering_stiffness, effective_rolling_radius = (
     _build(_Scalar))
-_evaluate_array = _build(_Array)[0]
+_evaluate_array, _, _, effective_rolling_radius_array = _build(_Array)
 
 
 def evaluate(c: Coefficients, fz: float, kappa: float, alpha: float, gamma: float, vx: float,
              omega: float | None = None, limits: bool = True,
-             reduce_slips: bool = True) -> MFResult:
+             reduce_slips: bool = True, pressure: float | None = None,
+             phit: float | None = None, phi: float | None = None) -> MFResult:
     """Steady-state forces and moments for one wheel (Python floats in, floats out).
 
     Parameters: ``c`` from :class:`Coefficients`; ``fz`` [N]; ``kappa`` [-]; ``alpha``,
@@ -316,11 +452,14 @@ def evaluate(c: Coefficients, fz: float, kappa: float, alpha: float, gamma: floa
     off because its deflection states already handle standstill).
     """
     return _evaluate_scalar(c, float(fz), float(kappa), float(alpha), float(gamma), float(vx),
-                            None if omega is None else float(omega), limits, reduce_slips)
+                            None if omega is None else float(omega), limits, reduce_slips,
+                            None if pressure is None else float(pressure),
+                            None if phit is None else float(phit),
+                            None if phi is None else float(phi))
 
 
 def evaluate_array(c: Coefficients, fz, kappa, alpha, gamma, vx, omega=None,
-                   limits: bool = True) -> MFResult:
+                   limits: bool = True, pressure=None, phit=None) -> MFResult:
     """:func:`evaluate` over numpy arrays (broadcast together); returns arrays.
 
     Large inputs are evaluated in cache-sized chunks on a small thread pool: numpy releases
@@ -331,6 +470,9 @@ def evaluate_array(c: Coefficients, fz, kappa, alpha, gamma, vx, omega=None,
                                                                        gamma, vx)))]
     shape = np.broadcast_shapes(*(np.shape(a) for a in (fz, kappa, alpha, gamma, vx)))
     om = None if omega is None else np.broadcast_to(np.asarray(omega, float), shape).ravel()
+    pr = None if pressure is None else np.broadcast_to(np.asarray(pressure, float),
+                                                       shape).ravel()
+    pt = None if phit is None else np.broadcast_to(np.asarray(phit, float), shape).ravel()
     n = arrs[0].size
     out = [np.empty(n) for _ in MFResult._fields]
 
@@ -338,7 +480,9 @@ def evaluate_array(c: Coefficients, fz, kappa, alpha, gamma, vx, omega=None,
         sl = slice(start, min(start + _CHUNK, n))
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             res = _evaluate_array(c, *(a[sl] for a in arrs),
-                                  omega=None if om is None else om[sl], limits=limits)
+                                  omega=None if om is None else om[sl], limits=limits,
+                                  pressure=None if pr is None else pr[sl],
+                                  phit=None if pt is None else pt[sl])
         for dst, src in zip(out, res):
             dst[sl] = src
 

@@ -109,9 +109,13 @@ class TireNode(Node):
         values = {}
         for key, default in config.wheel_defaults(w).items():
             name = f"{w}.{key}"
-            self.declare_parameter(name, default, ParameterDescriptor(
-                description=config.PER_WHEEL[key][1], type=ParameterType.PARAMETER_STRING,
-                read_only=True))
+            kind = (ParameterType.PARAMETER_DOUBLE if isinstance(default, float)
+                    else ParameterType.PARAMETER_STRING)
+            try:
+                self.declare_parameter(name, default, ParameterDescriptor(
+                    description=config.PER_WHEEL[key][1], type=kind, read_only=True))
+            except Exception as exc:   # rclpy raises several types; all mean a bad value
+                raise ConfigError(f"parameter '{name}': {exc}") from None
             values[key] = self.get_parameter(name).value
         return config.wheel_config(w, values)
 

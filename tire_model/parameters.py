@@ -1,8 +1,8 @@
 """Typed, validated Magic Formula parameters from a ``.tir`` file.
 
 Supported: PAC2002 (``PROPERTY_FILE_FORMAT='PAC2002'``, no FITTYP) and MF-Tyre 5.2
-(FITTYP 6 or 21); both use the MF 5.2 equations of :mod:`tire_model.magic_formula`.
-Recognised and refused by name: MF 6.x (FITTYP 61, 62) and MF-Tyre 5.0 (FITTYP 5, 'MF_05').
+(FITTYP 6 or 21), both with the MF 5.2 equations; MF 6.1 and 6.2 (FITTYP 61, 62) with the
+MF 6.1 equations (inflation pressure). Refused by name: MF-Tyre 5.0 (FITTYP 5, 'MF_05').
 
 Rules (see README "Parameter files"):
 
@@ -16,6 +16,7 @@ Rules (see README "Parameter files"):
 """
 from __future__ import annotations
 
+import math
 import os
 import sys
 from dataclasses import dataclass, field
@@ -43,9 +44,19 @@ COMBINED_KEYS = ["RBX1", "RBX2", "RCX1", "REX1", "REX2", "RHX1", "RBY1", "RBY2",
                  "RVY5", "RVY6"]
 
 SCALING_DEFAULTS = {k: 1.0 for k in (
-    "LFZO LCX LMUX LEX LKX LHX LVX LGAX LCY LMUY LEY LKY LHY LVY LGAY LTR LRES LGAZ LXAL "
+    "LFZO LCX LMUX LEX LKX LHX LVX LCY LMUY LEY LKY LHY LVY LTR LRES LXAL "
     "LYKA LVYKA LS LSGKP LSGAL LGYR LMX LVMX LMY").split()}
 SCALING_DEFAULTS["LMUV"] = 0.0  # friction decay with slip speed: off unless given
+SCALING_52 = {"LGAX": 1.0, "LGAY": 1.0, "LGAZ": 1.0}     # MF 5.2 camber scaling
+SCALING_6 = {"LKYC": 1.0, "LKZC": 1.0, "LMP": 1.0}       # MF 6.x camber / pressure scaling
+# MF 6.x coefficients. Absent from a 6.x file they switch their term off (0); in MF 5.2 they
+# do not exist, and are 0 whatever a 5.2 file says (such keys are reported unused).
+MF6_ZERO = ("PKY5 PKY6 PKY7 PEY5 RBX3 RBY4 PPX1 PPX2 PPX3 PPX4 PPY1 PPY2 PPY3 PPY4 PPY5 PPZ1 "
+            "PPZ2 QDZ10 QDZ11 QSX12 QSX13 QSX14 PPMX1 PFZ1 QSY5 QSY6 QSY7 QSY8").split()
+MF6_REQUIRED = ["PKY4", "NOMPRES"]
+# MF 6.x carcass stiffness (relaxation lengths = slip stiffness / carcass stiffness)
+MF6_CARCASS = {"LONGITUDINAL_STIFFNESS": None, "LATERAL_STIFFNESS": None, "PCFX1": 0.0,
+               "PCFX2": 0.0, "PCFX3": 0.0, "PCFY1": 0.0, "PCFY2": 0.0, "PCFY3": 0.0}
 
 # Optional groups: documented as "term absent" = 0 (or the neutral value given).
 OPTIONAL_DEFAULTS = {
@@ -75,36 +86,44 @@ MODEL_KEYS = [k for keys in REQUIRED.values() for k in keys]
 
 @dataclass(frozen=True)
 class UseMode:
-    """Decoded PAC2002 / MF-Tyre ``USE_MODE`` (the ``.tir`` file's comment block).
+    """Decoded ``USE_MODE`` (PAC2002 comment block; MF-Tyre 6.x adds digits).
 
-    0: Fz only; 1: Fx, My only; 2: Fy, Mx, Mz only; 3: all, uncombined; 4: all, combined;
-    +10: relaxation behaviour (transient); negative: mirrored tyre characteristics.
+    Units: 0 Fz only; 1 Fx, My only; 2 Fy, Mx, Mz only; 3 all, uncombined; 4 all, combined;
+    5 combined with turn slip. Tens: +10 relaxation (transient), +20 non-linear relaxation,
+    +30 rigid ring (run here as +20: the single-contact-point model has no ring). Hundreds
+    (MF-Tyre): road contact method, 1 smooth road ... 5 3D road; informational, the model
+    runs on a flat road. Negative: mirrored tyre characteristics.
     """
 
     code: int
-    forces: int          # 0..4 as above
+    forces: int          # 0..5 as above
     combined: bool
     transient: bool
     mirrored: bool
+    turn_slip: bool = False
+    nonlinear: bool = False
+    contact: int = 0
 
     @classmethod
     def decode(cls, code: int, path: str = "<use_mode>", line: int | None = None) -> "UseMode":
         if code != int(code):
             raise TirError(path, f"USE_MODE {code} is not an integer", line, "USE_MODE")
         code = int(code)
-        forces, tens = abs(code) % 10, abs(code) // 10
-        if forces > 4 or tens > 1:
-            raise TirError(path, f"USE_MODE {code} not understood: expected 0..4, +10 for "
-                                 "relaxation, negative for mirroring", line, "USE_MODE")
-        return cls(code, forces, forces == 4, tens == 1, code < 0)
+        forces, tens, hundreds = abs(code) % 10, abs(code) // 10 % 10, abs(code) // 100
+        if forces > 5 or tens > 3 or hundreds > 5:
+            raise TirError(path, f"USE_MODE {code} not understood: expected units 0..5, tens "
+                                 "0..3 (+10 relaxation), hundreds 0..5 (road contact), "
+                                 "negative for mirroring", line, "USE_MODE")
+        return cls(code, forces, forces >= 4, tens >= 1, code < 0, forces == 5, tens >= 2,
+                   hundreds)
 
     @property
     def fx(self) -> bool:
-        return self.forces in (1, 3, 4)
+        return self.forces in (1, 3, 4, 5)
 
     @property
     def fy(self) -> bool:
-        return self.forces in (2, 3, 4)
+        return self.forces in (2, 3, 4, 5)
 
 
 @dataclass
@@ -116,7 +135,7 @@ class TireParameters:
     """
 
     path: str
-    format: str                      # 'PAC2002' or 'MF5.2'
+    format: str                      # 'PAC2002', 'MF5.2', 'MF6.1' or 'MF6.2'
     fittyp: int | None
     use_mode: UseMode
     tyreside: str                    # 'LEFT', 'RIGHT', 'SYMMETRIC' or 'UNKNOWN'
@@ -150,6 +169,15 @@ class TireParameters:
         return out
 
 
+def _number(tir: TirFile, key: str):
+    e = tir.entries.get(key)
+    if e is None:
+        return None
+    if isinstance(e.value, str):
+        raise TirError(tir.path, f"value {e.value!r} is not a number", e.line, key)
+    return e.value
+
+
 def _detect_format(tir: TirFile) -> tuple[str, int | None]:
     path = tir.path
     fmt_entry = tir.entries.get("PROPERTY_FILE_FORMAT")
@@ -162,8 +190,7 @@ def _detect_format(tir: TirFile) -> tuple[str, int | None]:
                            fit_entry.line, "FITTYP")
         fittyp = int(fit_entry.value)
     if fittyp in (61, 62):
-        raise TirError(path, f"MF 6.x not supported yet (FITTYP {fittyp}): this version reads "
-                             "PAC2002 and MF 5.2 (FITTYP 6, 21) files", fit_entry.line, "FITTYP")
+        return f"MF6.{fittyp - 60}", fittyp
     if fittyp == 5 or fmt == "MF_05":
         line = (fit_entry or fmt_entry).line
         raise TirError(path, "MF-Tyre 5.0 (FITTYP 5 / 'MF_05') is not supported: its equations "
@@ -173,14 +200,14 @@ def _detect_format(tir: TirFile) -> tuple[str, int | None]:
         return "MF5.2", fittyp
     if fittyp is not None:
         raise TirError(path, f"FITTYP {fittyp} is not a Magic Formula version this reader "
-                             "knows (supported: PAC2002 without FITTYP, FITTYP 6 and 21)",
+                             "knows (supported: PAC2002 without FITTYP, FITTYP 6, 21, 61, 62)",
                        fit_entry.line, "FITTYP")
     if fmt == "PAC2002":
         return "PAC2002", None
     where = fmt_entry.line if fmt_entry else None
     raise TirError(path, f"cannot tell the Magic Formula version: PROPERTY_FILE_FORMAT="
-                         f"{fmt or 'missing'!r} and no FITTYP (expected 'PAC2002', or FITTYP 6 "
-                         "or 21)", where, "PROPERTY_FILE_FORMAT")
+                         f"{fmt or 'missing'!r} and no FITTYP (expected 'PAC2002', or FITTYP 6, "
+                         "21, 61 or 62)", where, "PROPERTY_FILE_FORMAT")
 
 
 def _check_units(tir: TirFile) -> None:
@@ -208,38 +235,61 @@ def from_tir(tir: TirFile) -> TireParameters:
     _check_units(tir)
     fmt, fittyp = _detect_format(tir)
 
+    mf6 = fmt.startswith("MF6")
+    required = [k for k in MODEL_KEYS if not (mf6 and k == "PHY3")]
+    if mf6:
+        required += MF6_REQUIRED
     values: dict[str, float] = {}
     missing: list[str] = []
-    for key in MODEL_KEYS:
-        e = tir.entries.get(key)
-        if e is None:
+    for key in required:
+        value = _number(tir, key)
+        if value is None:
             missing.append(key)
-        elif isinstance(e.value, str):
-            raise TirError(path, f"value {e.value!r} is not a number", e.line, key)
         else:
-            values[key] = e.value
+            values[key] = value
     if missing:
         raise TirError(path, f"missing required keys ({len(missing)}): {', '.join(missing)}")
 
     defaults_used: dict[str, float] = {}
-    for key, default in {**SCALING_DEFAULTS, **OPTIONAL_DEFAULTS}.items():
-        e = tir.entries.get(key)
-        if e is None:
+    scaling = {**SCALING_DEFAULTS, **(SCALING_6 if mf6 else SCALING_52)}
+    optional = {**OPTIONAL_DEFAULTS, **({k: 0.0 for k in MF6_ZERO} if mf6 else {})}
+    for key, default in {**scaling, **optional}.items():
+        value = _number(tir, key)
+        if value is None:
             values[key] = default
             defaults_used[key] = default
-        elif isinstance(e.value, str):
-            raise TirError(path, f"value {e.value!r} is not a number", e.line, key)
         else:
-            values[key] = e.value
+            values[key] = value
+    # not part of this version's equations: neutral values, whatever the file says
+    for key, neutral in ({**SCALING_52, "PHY3": 0.0} if mf6 else
+                         {**SCALING_6, **{k: 0.0 for k in MF6_ZERO}, "NOMPRES": 1.0}).items():
+        values.setdefault(key, neutral)
     for key in RELAXATION_KEYS:
-        e = tir.entries.get(key)
-        if e is not None:
-            if isinstance(e.value, str):
-                raise TirError(path, f"value {e.value!r} is not a number", e.line, key)
-            values[key] = e.value
+        value = _number(tir, key)
+        if value is not None:
+            values[key] = value
+    warnings: list[str] = []
+    if mf6:
+        for key, default in MF6_CARCASS.items():
+            value = _number(tir, key)
+            if value is not None:
+                values[key] = value
+            elif default is not None:
+                values[key] = default
+        press = _number(tir, "INFLPRES")
+        if press is None:
+            warnings.append(f"{path}: INFLPRES missing: inflation pressure taken as NOMPRES")
+        values["INFLPRES"] = values["NOMPRES"] if press is None else press
+        for key, bound in (("PRESMIN", 0.0), ("PRESMAX", math.inf)):
+            value = _number(tir, key)
+            values[key] = bound if value is None else value
+        if not values["NOMPRES"] > 0:
+            raise TirError(path, f"must be positive, is {values['NOMPRES']}", key="NOMPRES")
+    else:
+        values["INFLPRES"] = values["NOMPRES"]
+        values["PRESMIN"], values["PRESMAX"] = 0.0, math.inf
 
     mode_entry = tir.entries.get("USE_MODE")
-    warnings: list[str] = []
     if mode_entry is None:
         use_mode = UseMode.decode(4)
         warnings.append(f"{path}: USE_MODE missing: using 4 (combined, steady state)")
@@ -257,14 +307,14 @@ def from_tir(tir: TirFile) -> TireParameters:
         raise TirError(path, f"TYRESIDE {tyreside!r} is not LEFT, RIGHT, SYMMETRIC or UNKNOWN",
                        side_entry.line, "TYRESIDE")
 
-    used = set(values) | DESCRIPTIVE
+    used = (set(values) - (set() if mf6 else set(MF6_ZERO) | set(SCALING_6))) | DESCRIPTIVE
     unused = {k: e.value for k, e in tir.entries.items() if k not in used}
     if defaults_used:
-        non_scaling = sorted(k for k in defaults_used if k not in SCALING_DEFAULTS)
-        scaling = sorted(k for k in defaults_used if k in SCALING_DEFAULTS)
-        if scaling:
+        non_scaling = sorted(k for k in defaults_used if k not in scaling)
+        used_scaling = sorted(k for k in defaults_used if k in scaling)
+        if used_scaling:
             warnings.append(f"{path}: scaling factors absent, documented default used: "
-                            + ", ".join(f"{k}={SCALING_DEFAULTS[k]:g}" for k in scaling))
+                            + ", ".join(f"{k}={scaling[k]:g}" for k in used_scaling))
         if non_scaling:
             warnings.append(f"{path}: optional terms absent, switched off (documented "
                             f"default): " + ", ".join(f"{k}={defaults_used[k]:g}"

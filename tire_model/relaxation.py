@@ -8,7 +8,10 @@ Two forms, both functions of the vertical load ``fz`` [N] and inclination ``gamm
 - ``pacejka``: report eq. 28-29, sigma = slip stiffness / carcass stiffness,
   sigma_kappa = K_xk / C_Fx and sigma_alpha = |K_ya| / C_Fy, with the Magic Formula's own
   stiffnesses (one source: :mod:`tire_model.magic_formula`) and the carcass stiffnesses
-  C_Fx, C_Fy [N/m] given by the user.
+  C_Fx, C_Fy [N/m] given by the user, or, when not given, those of an MF 6.x file:
+  LONGITUDINAL_STIFFNESS (1 + PCFX1 dfz + PCFX2 dfz^2)(1 + PCFX3 dpi), likewise lateral;
+- ``auto``: ``pac2002`` when the file has PTX/PTY coefficients, else ``pacejka`` with the
+  file's carcass stiffness (MF 6.x files carry no PTX/PTY).
 
 Valid for FZMIN <= fz <= FZMAX; fz is limited to that range the way the Magic Formula
 limits it, so a relaxation length never becomes zero or negative in contact.
@@ -39,22 +42,41 @@ def sigma_alpha_pac2002(c: Coefficients, fz: float, gamma: float = 0.0) -> float
             * (1.0 - c.PKY3 * abs(gamma * c.LGAY)) * c.UNLOADED_RADIUS * c.LSGAL)
 
 
-def sigma_kappa_pacejka(c: Coefficients, fz: float, c_fx: float) -> float:
+def carcass_stiffness(c: Coefficients, fz: float, dpi: float | None = None
+                      ) -> tuple[float, float]:
+    """(C_Fx, C_Fy) [N/m] of an MF 6.x file at load ``fz`` and pressure increment ``dpi``."""
+    if "LONGITUDINAL_STIFFNESS" not in c.params.values or \
+            "LATERAL_STIFFNESS" not in c.params.values:
+        raise ValueError(f"{c.params.path}: no LONGITUDINAL_STIFFNESS / LATERAL_STIFFNESS: "
+                         "give carcass stiffnesses or use relaxation 'pac2002'")
+    dpi = c.DPI0 if dpi is None else dpi
+    fz, dfz = _fz_dfz(c, fz)
+    cfx = (c.LONGITUDINAL_STIFFNESS * (1.0 + c.PCFX1 * dfz + c.PCFX2 * dfz * dfz)
+           * (1.0 + c.PCFX3 * dpi))
+    cfy = c.LATERAL_STIFFNESS * (1.0 + c.PCFY1 * dfz + c.PCFY2 * dfz * dfz) * (1.0 + c.PCFY3 * dpi)
+    return cfx, cfy
+
+
+def sigma_kappa_pacejka(c: Coefficients, fz: float, c_fx: float,
+                        dpi: float | None = None) -> float:
     """Longitudinal relaxation length [m] = K_xk / C_Fx, report eq. 28 (C_Fx in N/m)."""
     fz, dfz = _fz_dfz(c, fz)
-    return slip_stiffness_x(c, fz, dfz) / c_fx
+    return slip_stiffness_x(c, fz, dfz, dpi) / c_fx
 
 
-def sigma_alpha_pacejka(c: Coefficients, fz: float, c_fy: float, gamma: float = 0.0) -> float:
+def sigma_alpha_pacejka(c: Coefficients, fz: float, c_fy: float, gamma: float = 0.0,
+                        dpi: float | None = None) -> float:
     """Lateral relaxation length [m] = |K_ya| / C_Fy, report eq. 29 (C_Fy in N/m)."""
     fz, _ = _fz_dfz(c, fz)
-    return abs(cornering_stiffness(c, fz, gamma * c.LGAY)) / c_fy
+    return abs(cornering_stiffness(c, fz, gamma * c.LGAY, dpi)) / c_fy
 
 
-def relaxation_lengths(c: Coefficients, fz: float, gamma: float = 0.0, form: str = "pac2002",
-                       c_fx: float | None = None, c_fy: float | None = None
-                       ) -> tuple[float, float]:
-    """(sigma_kappa, sigma_alpha) [m] in the chosen form ('pac2002' or 'pacejka')."""
+def relaxation_lengths(c: Coefficients, fz: float, gamma: float = 0.0, form: str = "auto",
+                       c_fx: float | None = None, c_fy: float | None = None,
+                       dpi: float | None = None) -> tuple[float, float]:
+    """(sigma_kappa, sigma_alpha) [m] in the chosen form ('auto', 'pac2002', 'pacejka')."""
+    if form == "auto":
+        form = "pac2002" if c.params.has_relaxation else "pacejka"
     if form == "pac2002":
         missing = [k for k in ("PTX1", "PTX2", "PTX3", "PTY1", "PTY2")
                    if k not in c.params.values]
@@ -64,8 +86,11 @@ def relaxation_lengths(c: Coefficients, fz: float, gamma: float = 0.0, form: str
                              "carcass stiffnesses")
         return sigma_kappa_pac2002(c, fz), sigma_alpha_pac2002(c, fz, gamma)
     if form == "pacejka":
+        if c_fx is None and c_fy is None and "LONGITUDINAL_STIFFNESS" in c.params.values:
+            c_fx, c_fy = carcass_stiffness(c, fz, dpi)
         if not (c_fx and c_fy and c_fx > 0 and c_fy > 0):
             raise ValueError("form='pacejka' needs positive carcass stiffnesses c_fx, c_fy "
-                             "[N/m]")
-        return sigma_kappa_pacejka(c, fz, c_fx), sigma_alpha_pacejka(c, fz, c_fy, gamma)
-    raise ValueError(f"unknown relaxation form {form!r}: 'pac2002' or 'pacejka'")
+                             "[N/m] (or an MF 6.x file that has them)")
+        return (sigma_kappa_pacejka(c, fz, c_fx, dpi),
+                sigma_alpha_pacejka(c, fz, c_fy, gamma, dpi))
+    raise ValueError(f"unknown relaxation form {form!r}: 'auto', 'pac2002' or 'pacejka'")

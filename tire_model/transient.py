@@ -11,7 +11,8 @@ States (report eq. 11, 14, 16, 18; ISO-W, z up):
 stiffness ratio cancels in eq. 21-22, and this form stays defined for a tyre without camber
 thrust. Transient slips (eq. 19-22): kappa' = u / sigma_kappa, tan(alpha') = v_alpha /
 sigma_alpha, gamma' = v_gamma / sigma_alpha, phi' = v_phi / sigma_alpha; they feed the
-steady-state Magic Formula. MF 5.2 has no turn-slip terms: phi' is reported, not used.
+steady-state Magic Formula. phi' drives the MF 6.x turn-slip terms when USE_MODE asks for
+turn slip (units digit 5); otherwise it is reported, not used.
 
 Integration: each ODE is dx/dt = a(t) - b x with b = |V_x| / sigma >= 0 frozen over the
 step and the input a(t) linear between the previous and the current sample; its exact
@@ -122,8 +123,9 @@ class Tire:
 
     ``model``: 'transient' (default) or 'steady' (kinematic slips straight into the Magic
     Formula, with the MF-Tyre low-speed slip reduction). ``relaxation_form``: 'pac2002'
-    (report eq. 26-27) or 'pacejka' (eq. 28-29 with carcass stiffnesses ``c_fx``, ``c_fy``
-    [N/m]). ``nonlinear``: report eq. 25, sigma_alpha scaled by the slope of Fy at alpha'
+    (report eq. 26-27), 'pacejka' (eq. 28-29 with carcass stiffnesses ``c_fx``, ``c_fy``
+    [N/m], or an MF 6.x file's), or 'auto' (pac2002 if the file has PTX/PTY, else pacejka).
+    ``pressure``: inflation pressure [Pa] for MF 6.x files (default the file's INFLPRES). ``nonlinear``: report eq. 25, sigma_alpha scaled by the slope of Fy at alpha'
     over the cornering stiffness (for inputs up to 15 Hz). ``side``: 'left' / 'right', the
     side the wheel is mounted on (None: as the file says). ``friction_scale`` multiplies
     LMUX and LMUY. Vertical load: the ContactState's ``fz`` when given, otherwise from the
@@ -131,9 +133,10 @@ class Tire:
     """
 
     def __init__(self, params: TireParameters, *, model: str = "transient",
-                 relaxation_form: str = "pac2002", c_fx: float | None = None,
+                 relaxation_form: str = "auto", c_fx: float | None = None,
                  c_fy: float | None = None, nonlinear: bool = False, side: str | None = None,
-                 friction_scale: float = 1.0, use_mode: int | None = None):
+                 friction_scale: float = 1.0, use_mode: int | None = None,
+                 pressure: float | None = None):
         if model not in ("transient", "steady"):
             raise ValueError(f"model {model!r}: 'transient' or 'steady'")
         if not (friction_scale > 0.0 and math.isfinite(friction_scale)):
@@ -147,11 +150,18 @@ class Tire:
         self.coeffs = mf.Coefficients(params, side=self.side_sign, use_mode=use_mode)
         self.model = model
         self.nonlinear = nonlinear
+        c = self.coeffs
+        if pressure is not None and not (math.isfinite(pressure) and pressure > 0.0):
+            raise ValueError(f"inflation pressure must be positive [Pa], is {pressure}")
+        # inflation pressure [Pa] (MF 6.x; MF 5.2 has no pressure terms) and its increment
+        self.pressure = (params.INFLPRES if pressure is None else
+                         min(max(pressure, params.PRESMIN), params.PRESMAX))
+        self.dpi = (self.pressure - c.NOMPRES) / c.NOMPRES if c.MF6 else 0.0
         self.relaxation_form = relaxation_form
         self.c_fx, self.c_fy = c_fx, c_fy
         # validate the relaxation settings now, not at the first step
         relaxation.relaxation_lengths(self.coeffs, params.FNOMIN, 0.0, relaxation_form,
-                                      c_fx, c_fy)
+                                      c_fx, c_fy, self.dpi)
         self.state = TireState()
 
     # --- state -------------------------------------------------------------------------
@@ -182,7 +192,7 @@ class Tire:
 
     def sigmas(self, fz: float, gamma: float) -> tuple[float, float]:
         return relaxation.relaxation_lengths(self.coeffs, fz, gamma, self.relaxation_form,
-                                             self.c_fx, self.c_fy)
+                                             self.c_fx, self.c_fy, self.dpi)
 
     def step(self, dt: float, cs: ContactState) -> TireOutput:
         """Advance the states by ``dt`` [s] to the inputs ``cs`` and evaluate the forces."""
@@ -191,7 +201,7 @@ class Tire:
         c = self.coeffs
         st = self.state
         fz, airborne = self.vertical_load(cs)
-        re = mf.effective_rolling_radius(c, fz, cs.omega)
+        re = mf.effective_rolling_radius(c, fz, cs.omega, self.dpi)
         vsx = cs.slip_velocity_x(re)
         vx, ax = cs.vx, abs(cs.vx)
         kappa, alpha = kinematic_slips(vx, cs.vy, vsx)
@@ -201,12 +211,18 @@ class Tire:
         flags = AIRBORNE if airborne else 0
 
         if self.model == "steady":
-            res = mf.evaluate(c, fz, kappa, alpha, gamma_c, vx, cs.omega)
-            kt, at, gt, pt = kappa, alpha, gamma_c, 0.0
+            pt = 0.0
+            if c.TURN_SLIP:   # kinematic spin slip, report eq. 17 ([P] 4.76)
+                vcp = max(math.hypot(vx, cs.vy), c.VXLOW)
+                pt = spin_slip_rate_term(vcp, cs.omega, gamma_c, cs.yaw_rate,
+                                         self._eps_gamma(fz)) / vcp
+            res = mf.evaluate(c, fz, kappa, alpha, gamma_c, vx, cs.omega,
+                              pressure=self.pressure, phi=pt if c.TURN_SLIP else None)
+            kt, at, gt = kappa, alpha, gamma_c
             st.time += dt
         else:
             a1 = (-vsx, cs.vy, ax * gamma_c,
-                  spin_slip_rate_term(vx, cs.omega, gamma_c, cs.yaw_rate))
+                  spin_slip_rate_term(vx, cs.omega, gamma_c, cs.yaw_rate, self._eps_gamma(fz)))
             a0 = a1 if st.a_prev is None else st.a_prev
             if self.nonlinear and st.sigma_alpha is not None and not airborne:
                 # eq. 25: sigma_alpha follows the slope of Fy at the current alpha'; the
@@ -240,13 +256,14 @@ class Tire:
             pt = st.v_phi / sa_g                                 # eq. 22
             if r < 1.0 and not airborne:                         # eq. 23-24
                 d_low = 0.5 * K_VLOW * (1.0 + math.cos(math.pi * r))
-                kxk = mf.slip_stiffness_x(c, fz, (fz - c.FZ0P) / c.FZ0P)
-                kya = abs(mf.cornering_stiffness(c, fz, gamma_c * c.LGAY))
+                kxk = mf.slip_stiffness_x(c, fz, (fz - c.FZ0P) / c.FZ0P, self.dpi)
+                kya = abs(mf.cornering_stiffness(c, fz, gamma_c * c.LGAY, self.dpi))
                 kt = _damped(kt, -d_low * vsx / kxk if kxk > 0 else 0.0)
                 tan_at = _damped(tan_at, d_low * cs.vy / kya if kya > 0 else 0.0)
                 flags |= LOW_SPEED_DAMPING
             at = math.atan(tan_at)
-            res = mf.evaluate(c, fz, kt, at, gt, vx, cs.omega, reduce_slips=False)
+            res = mf.evaluate(c, fz, kt, at, gt, vx, cs.omega, reduce_slips=False,
+                              pressure=self.pressure, phi=pt if c.TURN_SLIP else None)
             if res.kxk > 0.0 and fz > 0.0:
                 st.kappa_slide = res.mux * res.fz / res.kxk
             if res.kya != 0.0 and fz > 0.0:
@@ -264,13 +281,22 @@ class Tire:
         return TireOutput(fx, fy, fz, mx, my, mz, kappa, alpha, kt, at, gt, pt, sk, sa, vx,
                           cs.vy, cs.omega, res.re, flags, (mcx, mcy, mcz), cs.rotation)
 
+    def _eps_gamma(self, fz: float) -> float:
+        """Camber reduction factor of the spin slip ([P] 4.90); 0 without turn slip."""
+        c = self.coeffs
+        if not c.TURN_SLIP:
+            return 0.0
+        return c.PECP1 * (1.0 + c.PECP2 * (fz - c.FZ0P) / c.FZ0P)
+
     def _nonlinear_sigma_alpha(self, fz, alpha_t, gamma, vx, sigma0):
         """Report eq. 25: sigma_alpha = dFy/dtan(alpha') / C_Fy, i.e. sigma0 scaled by the
         local slope of the pure-slip Fy over the cornering stiffness (floor 5 %)."""
         h = 1e-5
         c3 = self._pure
-        f1 = mf.evaluate(c3, fz, 0.0, alpha_t + h, gamma, vx, reduce_slips=False).fy
-        f0 = mf.evaluate(c3, fz, 0.0, alpha_t - h, gamma, vx, reduce_slips=False)
+        f1 = mf.evaluate(c3, fz, 0.0, alpha_t + h, gamma, vx, reduce_slips=False,
+                         pressure=self.pressure).fy
+        f0 = mf.evaluate(c3, fz, 0.0, alpha_t - h, gamma, vx, reduce_slips=False,
+                         pressure=self.pressure)
         slope = (f1 - f0.fy) / (math.tan(alpha_t + h) - math.tan(alpha_t - h))
         return sigma0 * max(0.05, min(1.0, abs(slope / f0.kya))) if f0.kya else sigma0
 
