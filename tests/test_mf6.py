@@ -134,3 +134,36 @@ def test_tire_eval_phit_column(tmp_path):
     got = np.genfromtxt(out, delimiter=",", names=True)
     assert got["fy"][1] < got["fy"][0]
     assert tire_eval.main(["--tir", path, "--input", str(inp), "--output", str(out)]) == 2
+
+
+def test_mf61_vertical_model_matches_oracle():
+    """Deflection, loaded radius and vertical stiffness of the MF 6.1 vertical model against
+    MFeval's rho, Rl, Cz columns (at MFeval's own spin and forces)."""
+    from tire_model import vertical
+    from .conftest import load_oracle
+    d = load_oracle("MagicFormula61_Parameters_useMode111.csv.gz")[::53]
+    c = mf.Coefficients(parameters.load(shared_path("tir", "MagicFormula61_Parameters.tir")))
+    for r in d:
+        rho = vertical.deflection_61(c, r["in_Fz_N"], r["omega"], r["Fx"], r["Fy"])
+        assert rho == pytest.approx(r["rho"], rel=1e-12)
+        assert vertical.free_radius(c, r["omega"]) - rho == pytest.approx(r["Rl"], rel=1e-12)
+        assert r["in_Fz_N"] / rho == pytest.approx(r["Cz"], rel=1e-12)
+        assert vertical.vertical_force_61(c, rho, r["omega"], r["Fx"], r["Fy"]) == \
+            pytest.approx(r["in_Fz_N"], rel=1e-12)
+
+
+def test_mf62_vertical_model(p61, p62):
+    """MF 6.2 loaded radius: inverse of its own force law; equal to MF 6.1's without camber
+    and lateral force; with camber the tread's camber deflection carries part of the load, so
+    the loaded radius grows with |gamma| at the same load."""
+    from tire_model import vertical
+    c1, c2 = mf.Coefficients(p61), mf.Coefficients(p62)
+    for fz in (1000.0, 4000.0, 8000.0):
+        rl = vertical.loaded_radius_62(c2, fz, 0.0, 50.0, 500.0, 0.0)
+        assert vertical.vertical_force_62(c2, rl, 0.0, 50.0, 500.0, 0.0)[0] == \
+            pytest.approx(fz, rel=1e-9)
+        rl61 = vertical.free_radius(c1, 50.0) - vertical.deflection_61(c1, fz, 50.0, 500.0)
+        assert rl == pytest.approx(rl61, rel=1e-9)
+        rls = [vertical.loaded_radius_62(c2, fz, g, 50.0, 500.0) for g in (0.0, 0.02, 0.05, 0.1)]
+        assert rls[0] == pytest.approx(rl, rel=1e-12)
+        assert all(b > a for a, b in zip(rls, rls[1:]))

@@ -54,6 +54,10 @@ SCALING_6 = {"LKYC": 1.0, "LKZC": 1.0, "LMP": 1.0}       # MF 6.x camber / press
 MF6_ZERO = ("PKY5 PKY6 PKY7 PEY5 RBX3 RBY4 PPX1 PPX2 PPX3 PPX4 PPY1 PPY2 PPY3 PPY4 PPY5 PPZ1 "
             "PPZ2 QDZ10 QDZ11 QSX12 QSX13 QSX14 PPMX1 PFZ1 QSY5 QSY6 QSY7 QSY8").split()
 MF6_REQUIRED = ["PKY4", "NOMPRES"]
+# MF 6.x vertical model (tire_model.vertical); absent terms are 0 (off)
+MF6_VERTICAL = {"Q_V2": 0.0, "Q_FZ2": 0.0, "Q_FCX": 0.0, "Q_FCY": 0.0}
+MF62_VERTICAL = {"Q_FCY2": 0.0, "Q_CAM1": 0.0, "Q_CAM2": 0.0, "Q_CAM3": 0.0, "Q_FYS1": 0.0,
+                 "Q_FYS2": 0.0, "Q_FYS3": 0.0, "WIDTH": 0.0, "ASPECT_RATIO": 0.0}
 # MF 6.x carcass stiffness (relaxation lengths = slip stiffness / carcass stiffness)
 MF6_CARCASS = {"LONGITUDINAL_STIFFNESS": None, "LATERAL_STIFFNESS": None, "PCFX1": 0.0,
                "PCFX2": 0.0, "PCFX3": 0.0, "PCFY1": 0.0, "PCFY2": 0.0, "PCFY3": 0.0}
@@ -252,7 +256,8 @@ def from_tir(tir: TirFile) -> TireParameters:
 
     defaults_used: dict[str, float] = {}
     scaling = {**SCALING_DEFAULTS, **(SCALING_6 if mf6 else SCALING_52)}
-    optional = {**OPTIONAL_DEFAULTS, **({k: 0.0 for k in MF6_ZERO} if mf6 else {})}
+    optional = {**OPTIONAL_DEFAULTS, **({k: 0.0 for k in MF6_ZERO} if mf6 else {}),
+                **(MF6_VERTICAL if mf6 else {}), **(MF62_VERTICAL if fmt == "MF6.2" else {})}
     for key, default in {**scaling, **optional}.items():
         value = _number(tir, key)
         if value is None:

@@ -37,7 +37,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
-from . import frames, magic_formula as mf, relaxation
+from . import frames, magic_formula as mf, relaxation, vertical
 from .kinematics import ContactState, kinematic_slips, spin_slip_rate_term
 from .parameters import TireParameters
 
@@ -63,6 +63,8 @@ class TireState:
     alpha_slide: float = math.inf
     time: float = 0.0
     sigma_alpha: float | None = None   # sigma_alpha of the last step (eq. 25 rescaling)
+    fx: float = 0.0                    # last forces (MF 6.x vertical model)
+    fy: float = 0.0
 
 
 @dataclass
@@ -172,22 +174,33 @@ class Tire:
     def get_state(self) -> TireState:
         s = self.state
         return TireState(s.u, s.v_alpha, s.v_gamma, s.v_phi, s.a_prev, s.kappa_slide,
-                         s.alpha_slide, s.time, s.sigma_alpha)
+                         s.alpha_slide, s.time, s.sigma_alpha, s.fx, s.fy)
 
     def set_state(self, state: TireState) -> None:
         self.state = TireState(state.u, state.v_alpha, state.v_gamma, state.v_phi,
                                state.a_prev, state.kappa_slide, state.alpha_slide, state.time,
-                               state.sigma_alpha)
+                               state.sigma_alpha, state.fx, state.fy)
 
     # --- one step ------------------------------------------------------------------------
     def vertical_load(self, cs: ContactState) -> tuple[float, bool]:
-        """(Fz [N], airborne): prescribed, or spring-damper on the penetration."""
+        """(Fz [N], airborne): prescribed, or from the penetration: MF 6.1 / 6.2 vertical
+        model (tire_model.vertical, with the previous step's Fx, Fy) or, for MF 5.2, the
+        linear VERTICAL_STIFFNESS; plus VERTICAL_DAMPING times the penetration rate."""
         if cs.fz is not None:
             return max(float(cs.fz), 0.0), cs.fz <= 0.0
         if cs.penetration <= 0.0:
             return 0.0, True
-        p = self.params
-        fz = p.VERTICAL_STIFFNESS * cs.penetration + p.VERTICAL_DAMPING * cs.penetration_rate
+        p, c, st = self.params, self.coeffs, self.state
+        if p.format == "MF6.2":
+            reach = p.UNLOADED_RADIUS - cs.penetration
+            spring = vertical.vertical_force_62(c, reach, cs.gamma, cs.omega, st.fx, st.fy,
+                                                self.dpi)[0]
+        elif c.MF6:
+            rho = cs.penetration + vertical.free_radius(c, cs.omega) - p.UNLOADED_RADIUS
+            spring = vertical.vertical_force_61(c, rho, cs.omega, st.fx, st.fy, self.dpi)
+        else:
+            spring = p.VERTICAL_STIFFNESS * cs.penetration
+        fz = spring + p.VERTICAL_DAMPING * cs.penetration_rate
         return max(fz, 0.0), False
 
     def sigmas(self, fz: float, gamma: float) -> tuple[float, float]:
@@ -271,6 +284,7 @@ class Tire:
 
         flags |= res.flags
         fx, fy, mx, my, mz = res.fx, res.fy, res.mx, res.my, res.mz
+        st.fx, st.fy = fx, fy
         r_pc = cs.centre_to_contact
         if r_pc is None:
             r_pc = (0.0, 0.0, -(self.params.UNLOADED_RADIUS - fz / self.params.VERTICAL_STIFFNESS))
