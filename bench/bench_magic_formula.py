@@ -71,7 +71,7 @@ def main():
     cr_vec = 1e6 / cr_us   # CommonRoad has no array path: a Python loop is all it offers
 
     print(f"scalar full combined evaluation (Fx, Fy, Mz, Mx, My): {ours_us:.2f} us median "
-          f"(core without argument checks {raw_us:.2f} us)")
+          f"(the generic, not specialised, function: {raw_us:.2f} us)")
     print(f"commonroad-vehicle-models combined Fx, Fy (no moments): {cr_us:.2f} us median")
     print(f"  ratio ours / commonroad per point: {ours_us / cr_us:.2f}")
     print(f"vectorized over {n} points: {ours_vec / 1e6:.2f} M evaluations/s "

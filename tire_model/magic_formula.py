@@ -435,6 +435,34 @@ class _Array:
 
 _evaluate_scalar, slip_stiffness_x, cornering_stiffness, effective_rolling_radius = (
     _build(_Scalar))
+_BUILD_SOURCE = None
+_SPECIALISED = ("side", "combined", "on_x", "on_y")   # lower-case attributes inlined too
+
+
+def _specialise(c: Coefficients):
+    """The scalar ``evaluate`` of :func:`_build` with this tyre's coefficients inlined.
+
+    The same source text, with every ``c.NAME`` replaced by its value: no attribute
+    lookups in the hot path and the other Magic Formula version's branches compiled away.
+    Results are bit-identical to the generic function (floats round-trip through repr).
+    """
+    global _BUILD_SOURCE
+    import inspect
+    import re
+    import textwrap
+    if _BUILD_SOURCE is None:
+        _BUILD_SOURCE = textwrap.dedent(inspect.getsource(_build))
+
+    def literal(m):
+        value = c.__dict__.get(m.group(1))
+        if isinstance(value, bool) or (isinstance(value, float) and math.isfinite(value)):
+            return f"({value!r})"
+        return m.group(0)
+    names = "|".join(("[A-Z][A-Z0-9_]*",) + _SPECIALISED)
+    src = re.sub(rf"\bc\.({names})\b", literal, _BUILD_SOURCE)
+    ns = dict(globals())
+    exec(compile(src, f"<magic_formula specialised for {c.params.path}>", "exec"), ns)
+    return ns["_build"](_Scalar)[0]
 _evaluate_array, _, _, effective_rolling_radius_array = _build(_Array)
 
 
@@ -451,7 +479,10 @@ def evaluate(c: Coefficients, fz: float, kappa: float, alpha: float, gamma: floa
     alpha below VXLOW (the steady-state low-speed model [T]; the transient model turns it
     off because its deflection states already handle standstill).
     """
-    return _evaluate_scalar(c, float(fz), float(kappa), float(alpha), float(gamma), float(vx),
+    fn = c.__dict__.get("_scalar")
+    if fn is None:
+        fn = c._scalar = _specialise(c)
+    return fn(c, float(fz), float(kappa), float(alpha), float(gamma), float(vx),
                             None if omega is None else float(omega), limits, reduce_slips,
                             None if pressure is None else float(pressure),
                             None if phit is None else float(phit),
