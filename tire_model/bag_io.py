@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import config
+from . import cdr, config
 from .service import SLIP_FIELDS, sample_from_wheel_state, slip_values, wheel_frame_wrench
 
 STATE, LOAD = "wheels/{}/state", "wheels/{}/load"
@@ -90,42 +90,49 @@ def replay(in_bag: str, cfg: dict, out_bag: str, storage: str = "mcap",
     shown = [-5]
     for i, (conn, logtime, raw) in enumerate(reader.messages(connections=conns)):
         w, kind, prefix = topic_of[conn.topic]
-        msg = ts.deserialize_cdr(raw, conn.msgtype)
+        raw = bytes(raw)
         if with_inputs:
-            raw_inputs.append((conn.topic, conn.msgtype, logtime, bytes(raw)))
-        inputs.append((w, kind, prefix, msg))
+            raw_inputs.append((conn.topic, conn.msgtype, logtime, raw))
+        if kind == "state":     # the node's own decoder: the same numbers, and fast
+            try:
+                inputs.append((w, kind, prefix, cdr.decode_odometry(raw)))
+            except cdr.CdrError:
+                inputs.append((w, "bad", prefix, (logtime,)))
+        else:
+            msg = ts.deserialize_cdr(raw, conn.msgtype)
+            inputs.append((w, kind, prefix, (_stamp_ns(msg.header), msg.wrench.force.z)))
         if progress and total > 2000:
             _progress("tire-bag replay: read ", i + 1, total, shown)
     reader.close()
     # inputs in stamp order, fed to the service as their time comes (as they reach a node)
-    inputs.sort(key=lambda x: _stamp_ns(x[3].header))
+    inputs.sort(key=lambda x: x[3][0])
     prefix_of = {w: p for w, kind, p, _ in inputs if kind == "state"}
     rejected = [0]
 
     def feed(item):
-        w, kind, _, msg = item
+        w, kind, _, data = item
+        if kind == "bad":
+            rejected[0] += 1
+            return
         if kind == "load":
-            fz = msg.wrench.force.z
+            fz = data[1]
             if math.isfinite(fz) and fz >= 0.0:
                 loads[w] = fz
             else:
                 rejected[0] += 1
             return
-        if msg.header.frame_id != cfg["world_frame"] or \
-                msg.child_frame_id != cfg["wheel_cfg"][w]["frame"] or \
+        stamp, frame_id, child, pos, quat, lin, ang = data
+        if frame_id != cfg["world_frame"] or child != cfg["wheel_cfg"][w]["frame"] or \
                 (cfg["load_source"] == "topic" and loads[w] is None):
             rejected[0] += 1
             return
-        p, q = msg.pose.pose.position, msg.pose.pose.orientation
-        v, a = msg.twist.twist.linear, msg.twist.twist.angular
         try:
             service.add_sample(w, sample_from_wheel_state(
-                _stamp_ns(msg.header), (p.x, p.y, p.z), (q.x, q.y, q.z, q.w), (v.x, v.y, v.z),
-                (a.x, a.y, a.z), tir[w].UNLOADED_RADIUS, cfg["road_height"],
+                stamp, pos, quat, lin, ang, tir[w].UNLOADED_RADIUS, cfg["road_height"],
                 loads[w] if cfg["load_source"] == "topic" else None))
         except ValueError:
             rejected[0] += 1
-    stamps = [_stamp_ns(x[3].header) for x in inputs if x[1] == "state"]
+    stamps = [x[3][0] for x in inputs if x[1] == "state"]
     if not stamps:
         raise BagError(f"{in_bag}: no wheel state for the wheels {', '.join(wheels)}")
     first, last = min(stamps), max(stamps)
@@ -133,15 +140,7 @@ def replay(in_bag: str, cfg: dict, out_bag: str, storage: str = "mcap",
     t = -(-first // period) * period
     ticks = range(t, last + 1, period)
     next_input = 0
-    # the same message types and values as the node
-    T = ts.types
-    Header, Time = T["std_msgs/msg/Header"], T["builtin_interfaces/msg/Time"]
-    Wrench, WS, V3 = (T["geometry_msgs/msg/Wrench"], T["geometry_msgs/msg/WrenchStamped"],
-                      T["geometry_msgs/msg/Vector3"])
-    F64, Layout, Dim = (T["std_msgs/msg/Float64MultiArray"], T["std_msgs/msg/MultiArrayLayout"],
-                        T["std_msgs/msg/MultiArrayDimension"])
-    layout = Layout(dim=[Dim(label=",".join(SLIP_FIELDS), size=len(SLIP_FIELDS),
-                             stride=len(SLIP_FIELDS))], data_offset=0)
+    label = ",".join(SLIP_FIELDS)
     out = _writer(out_bag, storage)
     written = 0
     with out:
@@ -157,7 +156,7 @@ def replay(in_bag: str, cfg: dict, out_bag: str, storage: str = "mcap",
             out.write(in_conn[topic], logtime, raw)
         shown = [-5]
         for k, now in enumerate(ticks):
-            while next_input < len(inputs) and _stamp_ns(inputs[next_input][3].header) <= now:
+            while next_input < len(inputs) and inputs[next_input][3][0] <= now:
                 feed(inputs[next_input])
                 next_input += 1
             n = service.advance_to(now)
@@ -166,21 +165,17 @@ def replay(in_bag: str, cfg: dict, out_bag: str, storage: str = "mcap",
             if n <= 0:
                 continue
             stamp = service.model_ns
-            sec, nsec = divmod(stamp, 1_000_000_000)
             for w, ch in service.wheels.items():
                 if ch.output is None or not ch.steps or (w, "wrench") not in conn:
                     continue
-                o = ch.output
+                o = ch.output            # the node's encoders: the same bytes it publishes
                 fw, mw = wheel_frame_wrench(o, ch.sample)
-                for kind, frame, force, torque in (
-                        ("wrench", cfg["wheel_cfg"][w]["frame"], fw, mw),
-                        ("contact_wrench", f"{w}_contact", o.force, o.moment)):
-                    msg = WS(header=Header(stamp=Time(sec=sec, nanosec=nsec), frame_id=frame),
-                             wrench=Wrench(force=V3(*force), torque=V3(*torque)))
-                    out.write(conn[(w, kind)], stamp, ts.serialize_cdr(msg, OUTPUTS[kind]))
-                data = np.array(slip_values(o, stamp))
-                out.write(conn[(w, "slip")], stamp,
-                          ts.serialize_cdr(F64(layout=layout, data=data), OUTPUTS["slip"]))
+                out.write(conn[(w, "wrench")], stamp, cdr.encode_wrench_stamped(
+                    stamp, cfg["wheel_cfg"][w]["frame"], fw, mw))
+                out.write(conn[(w, "contact_wrench")], stamp, cdr.encode_wrench_stamped(
+                    stamp, f"{w}_contact", o.force, o.moment))
+                out.write(conn[(w, "slip")], stamp, cdr.encode_float64_multiarray(
+                    label, slip_values(o, stamp)))
                 written += 3
     elapsed = time.perf_counter() - started
     return {"inputs": len(inputs), "rejected": rejected[0], "ticks": len(ticks),

@@ -19,15 +19,16 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
-from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+from std_msgs.msg import Float64MultiArray
 
-from . import config
+from . import cdr, config
 from .config import ConfigError
 from .service import SLIP_FIELDS, sample_from_wheel_state, slip_values, wheel_frame_wrench
 from .tir_reader import TirError
 from .transient import TIRE_FLAGS
 
 MODELS = config.GLOBAL["model"][2]
+SLIP_LABEL = ",".join(SLIP_FIELDS)
 RUNTIME = {name for name, (*_, runtime) in config.GLOBAL.items() if runtime}
 
 
@@ -58,7 +59,6 @@ class TireNode(Node):
         self.clock_jumps = 0
         self._last_tick_ns: int | None = None
         self._load = {w: None for w in self.wheel_names}
-        self._out_msgs = {}
 
         reliability = (ReliabilityPolicy.RELIABLE if self._p("input_reliability") == "reliable"
                        else ReliabilityPolicy.BEST_EFFORT)
@@ -66,8 +66,9 @@ class TireNode(Node):
         out_qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         self.pub = {}
         for w in self.wheel_names:
+            # raw: the node reads 14 numbers of the Odometry, decoded straight from CDR
             self.create_subscription(Odometry, f"wheels/{w}/state",
-                                     lambda m, w=w: self._on_state(w, m), in_qos)
+                                     lambda m, w=w: self._on_state(w, m), in_qos, raw=True)
             if self._p("load_source") == "topic":
                 self.create_subscription(WrenchStamped, f"wheels/{w}/load",
                                          lambda m, w=w: self._on_load(w, m), in_qos)
@@ -180,26 +181,25 @@ class TireNode(Node):
             return
         self._load[w] = fz
 
-    def _on_state(self, w: str, msg: Odometry) -> None:
+    def _on_state(self, w: str, raw: bytes) -> None:
         self.stats[w]["received"] += 1
         cfg = self.wheel_cfg[w]
-        if msg.header.frame_id != self._p("world_frame"):
-            return self._reject(w, f"header.frame_id {msg.header.frame_id!r} is not the world "
+        try:
+            stamp, frame_id, child, pos, quat, lin, ang = cdr.decode_odometry(raw)
+        except cdr.CdrError as exc:
+            return self._reject(w, f"undecodable wheel state: {exc}")
+        if frame_id != self._p("world_frame"):
+            return self._reject(w, f"header.frame_id {frame_id!r} is not the world "
                                    f"frame {self._p('world_frame')!r}")
-        if msg.child_frame_id != cfg["frame"]:
-            return self._reject(w, f"child_frame_id {msg.child_frame_id!r} is not "
-                                   f"{cfg['frame']!r}")
+        if child != cfg["frame"]:
+            return self._reject(w, f"child_frame_id {child!r} is not {cfg['frame']!r}")
         fz = None
         if self._p("load_source") == "topic":
             if self._load[w] is None:
                 return self._reject(w, f"no prescribed load received yet on wheels/{w}/load")
             fz = self._load[w]
-        p, q = msg.pose.pose.position, msg.pose.pose.orientation
-        v, a = msg.twist.twist.linear, msg.twist.twist.angular
-        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
         try:
-            sample = sample_from_wheel_state(stamp, (p.x, p.y, p.z), (q.x, q.y, q.z, q.w),
-                                             (v.x, v.y, v.z), (a.x, a.y, a.z),
+            sample = sample_from_wheel_state(stamp, pos, quat, lin, ang,
                                              self.tir[w].UNLOADED_RADIUS,
                                              self._p("road_height"), fz)
         except ValueError as exc:
@@ -227,40 +227,19 @@ class TireNode(Node):
             if ch.output is not None and ch.steps:
                 self._publish(w, ch, stamp)
 
-    def _messages(self, w: str):
-        """The three output messages of a wheel, built once and refilled every tick
-        (building a message costs about as much as publishing it)."""
-        if w not in self._out_msgs:
-            contact, centre, slip = WrenchStamped(), WrenchStamped(), Float64MultiArray()
-            contact.header.frame_id = f"{w}_contact"
-            centre.header.frame_id = self.wheel_cfg[w]["frame"]
-            slip.layout.dim = [MultiArrayDimension(label=",".join(SLIP_FIELDS),
-                                                   size=len(SLIP_FIELDS),
-                                                   stride=len(SLIP_FIELDS))]
-            self._out_msgs[w] = (centre, contact, slip)
-        return self._out_msgs[w]
-
     def _publish(self, w: str, ch, stamp_ns: int) -> None:
-        o, sample = ch.output, ch.sample
+        """The three outputs of a wheel, serialized by tire_model.cdr (as tire-bag replay
+        writes them) and published raw: building message objects costs more than sending."""
+        o = ch.output
         if o.flags & 31:
             self.stats[w]["limited"] += 1
-        sec, nsec = divmod(stamp_ns, 1_000_000_000)
         wrench_pub, contact_pub, slip_pub = self.pub[w]
-        centre, contact, slip = self._messages(w)
-        # contact frame (ISO-W), about C
-        contact.header.stamp.sec, contact.header.stamp.nanosec = sec, nsec
-        f, t = contact.wrench.force, contact.wrench.torque
-        f.x, f.y, f.z = o.fx, o.fy, o.fz
-        t.x, t.y, t.z = o.mx, o.my, o.mz
-        contact_pub.publish(contact)
-        fw, mw = wheel_frame_wrench(o, sample)     # about the wheel centre, wheel frame
-        centre.header.stamp.sec, centre.header.stamp.nanosec = sec, nsec
-        f, t = centre.wrench.force, centre.wrench.torque
-        f.x, f.y, f.z = fw
-        t.x, t.y, t.z = mw
-        wrench_pub.publish(centre)
-        slip.data = slip_values(o, stamp_ns)
-        slip_pub.publish(slip)
+        contact_pub.publish(cdr.encode_wrench_stamped(stamp_ns, f"{w}_contact", o.force,
+                                                      o.moment))           # ISO-W, about C
+        fw, mw = wheel_frame_wrench(o, ch.sample)    # about the wheel centre, wheel frame
+        wrench_pub.publish(cdr.encode_wrench_stamped(stamp_ns, self.wheel_cfg[w]["frame"],
+                                                     fw, mw))
+        slip_pub.publish(cdr.encode_float64_multiarray(SLIP_LABEL, slip_values(o, stamp_ns)))
 
     # --- diagnostics ---------------------------------------------------------------------
     def _publish_diagnostics(self) -> None:
