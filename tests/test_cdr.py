@@ -38,6 +38,19 @@ def test_odometry_decodes_like_rclpy():
         assert lin[0] == t.linear.x or (math.isnan(lin[0]) and math.isnan(t.linear.x))
 
 
+def test_odometry_encoder_deserializes_with_rclpy():
+    raw = cdr.encode_odometry(5_000_000_123, "odom", "front_left", (1.0, 2.0, 0.3),
+                              (0.0, 0.0, 0.1, 0.995), (16.0, -0.5, 0.0), (0.0, 52.0, 0.1))
+    m = deserialize_message(raw, Odometry)
+    assert (m.header.stamp.sec, m.header.stamp.nanosec) == (5, 123)
+    assert (m.header.frame_id, m.child_frame_id) == ("odom", "front_left")
+    assert m.pose.pose.position.z == 0.3 and m.pose.pose.orientation.w == 0.995
+    assert m.twist.twist.linear.x == 16.0 and m.twist.twist.angular.y == 52.0
+    assert cdr.decode_odometry(raw)[1:] == ("odom", "front_left", (1.0, 2.0, 0.3),
+                                            (0.0, 0.0, 0.1, 0.995), (16.0, -0.5, 0.0),
+                                            (0.0, 52.0, 0.1))
+
+
 def test_encoders_deserialize_with_rclpy():
     for frame in ("", "fl", "front_left_contact"):
         raw = cdr.encode_wrench_stamped(123_456_789_012, frame, (1.5, -2.0, 3e4),

@@ -17,7 +17,8 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 from std_msgs.msg import Float64MultiArray  # noqa: E402
 
-from tire_model import parameters  # noqa: E402
+from rclpy.serialization import deserialize_message  # noqa: E402
+from tire_model import cdr, parameters  # noqa: E402
 from tire_model.kinematics import upright_wheel_state  # noqa: E402
 from tire_model.service import SLIP_FIELDS  # noqa: E402
 from tire_model.service import TireService, sample_from_wheel_state, wheel_frame_wrench  # noqa
@@ -37,19 +38,10 @@ def ros():
 def wheel_state(t: float, side: int, frame: str):
     """A wheel rolling at 16.6 m/s with a sine slip angle and 5 % drive slip."""
     alpha = math.radians(8.0) * math.sin(2 * math.pi * t / 2.0)
-    pos, q, lin, ang = upright_wheel_state(16.6, alpha, 0.05, 0.3165 - 0.018, 0.305,
-                                           16.6 * t, side * 0.8)
-    msg = Odometry()
-    sec = int(t)
-    msg.header.stamp.sec, msg.header.stamp.nanosec = 100 + sec, int(round((t - sec) * 1e9))
-    msg.header.frame_id, msg.child_frame_id = "odom", frame
-    p, o = msg.pose.pose.position, msg.pose.pose.orientation
-    p.x, p.y, p.z = pos
-    o.x, o.y, o.z, o.w = q
-    tw = msg.twist.twist
-    tw.linear.x, tw.linear.y, tw.linear.z = lin
-    tw.angular.x, tw.angular.y, tw.angular.z = ang
-    return msg
+    state = upright_wheel_state(16.6, alpha, 0.05, 0.3165 - 0.018, 0.305, 16.6 * t,
+                                side * 0.8)
+    stamp = (100 + int(t)) * 10**9 + int(round((t - int(t)) * 1e9))
+    return deserialize_message(cdr.encode_odometry(stamp, "odom", frame, *state), Odometry)
 
 
 def test_node_matches_offline_core(ros):

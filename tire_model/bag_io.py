@@ -417,16 +417,8 @@ def write_maneuver_inputs(path: str, maneuvers: dict, params, rate_hz: float = 1
     from . import magic_formula as mf
     from .kinematics import upright_wheel_state
     ts = typestore()
-    T = ts.types
-    Odo, Header, Time = (T["nav_msgs/msg/Odometry"], T["std_msgs/msg/Header"],
-                         T["builtin_interfaces/msg/Time"])
-    PWC, TWC = T["geometry_msgs/msg/PoseWithCovariance"], T["geometry_msgs/msg/TwistWithCovariance"]
-    Pose, Twist = T["geometry_msgs/msg/Pose"], T["geometry_msgs/msg/Twist"]
-    Point, Quat, V3 = (T["geometry_msgs/msg/Point"], T["geometry_msgs/msg/Quaternion"],
-                       T["geometry_msgs/msg/Vector3"])
     re = mf.effective_rolling_radius(mf.Coefficients(params), fz, 0.0)
     height = params.UNLOADED_RADIUS - fz / params.VERTICAL_STIFFNESS
-    zeros = np.zeros(36)
     period = int(round(1e9 / rate_hz))
     n = int(round(duration * rate_hz))
     count = 0
@@ -436,17 +428,9 @@ def write_maneuver_inputs(path: str, maneuvers: dict, params, rate_hz: float = 1
         for k in range(n + 1):
             t = k / rate_hz
             stamp = t0_ns + k * period
-            sec, nsec = divmod(stamp, 1_000_000_000)
             for wheel, (alpha, kappa) in maneuvers.items():
-                pos, q, lin, ang = upright_wheel_state(v_abs, alpha(t), kappa(t), height, re,
-                                                       x=v_abs * t)
-                msg = Odo(header=Header(stamp=Time(sec=sec, nanosec=nsec),
-                                        frame_id=world_frame),
-                          child_frame_id=wheel,
-                          pose=PWC(pose=Pose(position=Point(*pos), orientation=Quat(*q)),
-                                   covariance=zeros),
-                          twist=TWC(twist=Twist(linear=V3(*lin), angular=V3(*ang)),
-                                    covariance=zeros))
-                w.write(conns[wheel], stamp, ts.serialize_cdr(msg, "nav_msgs/msg/Odometry"))
+                state = upright_wheel_state(v_abs, alpha(t), kappa(t), height, re, x=v_abs * t)
+                w.write(conns[wheel], stamp,
+                        cdr.encode_odometry(stamp, world_frame, wheel, *state))
                 count += 1
     return count

@@ -95,6 +95,21 @@ def encode_wrench_stamped(stamp_ns: int, frame_id: str, force, torque) -> bytes:
     return w.bytes()
 
 
+def encode_odometry(stamp_ns: int, frame_id: str, child_frame_id: str, position, orientation,
+                    linear, angular) -> bytes:
+    """Serialized ``nav_msgs/Odometry`` (covariances zero): a wheel state for rigs and bags."""
+    w = _Writer()
+    sec, nsec = divmod(stamp_ns, 1_000_000_000)
+    w.pack("iI", 4, sec, nsec)
+    w.string(frame_id)
+    w.string(child_frame_id)
+    w.pack("7d", 8, *position, *orientation)
+    w.pack("36d", 8, *([0.0] * 36))
+    w.pack("6d", 8, *linear, *angular)
+    w.pack("36d", 8, *([0.0] * 36))
+    return w.bytes()
+
+
 def encode_float64_multiarray(label: str, values) -> bytes:
     """Serialized ``std_msgs/Float64MultiArray`` with one dimension of ``len(values)``."""
     w = _Writer()

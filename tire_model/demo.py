@@ -40,7 +40,7 @@ def main(argv: list[str] | None = None) -> int:
     from nav_msgs.msg import Odometry
     from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-    from . import magic_formula as mf, parameters
+    from . import cdr, magic_formula as mf, parameters
     from .kinematics import upright_wheel_state
 
     params = parameters.load(parameters.shipped_file("default_car.tir"))
@@ -71,16 +71,8 @@ def main(argv: list[str] | None = None) -> int:
     def state(w, t_rel, stamp_ns):
         alpha = 15 * DEG * math.sin(2 * math.pi * t_rel / args.duration)
         x0, y0 = wheels[w]
-        pos, q, lin, ang = upright_wheel_state(V, alpha, 0.0, height, re, x0 + V * t_rel, y0)
-        m = Odometry()
-        m.header.stamp.sec, m.header.stamp.nanosec = divmod(stamp_ns, 10**9)
-        m.header.frame_id, m.child_frame_id = "odom", w
-        p, o = m.pose.pose.position, m.pose.pose.orientation
-        p.x, p.y, p.z = pos
-        o.x, o.y, o.z, o.w = q
-        (m.twist.twist.linear.x, m.twist.twist.linear.y, m.twist.twist.linear.z) = lin
-        (m.twist.twist.angular.x, m.twist.twist.angular.y, m.twist.twist.angular.z) = ang
-        return m, alpha
+        wheel = upright_wheel_state(V, alpha, 0.0, height, re, x0 + V * t_rel, y0)
+        return cdr.encode_odometry(stamp_ns, "odom", w, *wheel), alpha
 
     try:
         deadline = time.monotonic() + 30

@@ -34,6 +34,7 @@ Low speed (|V_x| < VXLOW):
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, fields
 
@@ -172,14 +173,10 @@ class Tire:
         self.state = TireState()
 
     def get_state(self) -> TireState:
-        s = self.state
-        return TireState(s.u, s.v_alpha, s.v_gamma, s.v_phi, s.a_prev, s.kappa_slide,
-                         s.alpha_slide, s.time, s.sigma_alpha, s.fx, s.fy)
+        return dataclasses.replace(self.state)
 
     def set_state(self, state: TireState) -> None:
-        self.state = TireState(state.u, state.v_alpha, state.v_gamma, state.v_phi,
-                               state.a_prev, state.kappa_slide, state.alpha_slide, state.time,
-                               state.sigma_alpha, state.fx, state.fy)
+        self.state = dataclasses.replace(state)
 
     # --- one step ------------------------------------------------------------------------
     def vertical_load(self, cs: ContactState) -> tuple[float, bool]:
