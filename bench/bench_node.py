@@ -65,11 +65,12 @@ def measure_cpu(proc, seconds):
     return (cpu_seconds(proc.pid) - c0) / (time.monotonic() - t0)
 
 
-def run_rate(rate, seconds, executor):
+def run_rate(rate, seconds, executor, step_on_input="false", grid_stamps=False):
     node = subprocess.Popen(
         [sys.executable, "-m", "tire_model.node", "--ros-args", "-p", f"rate_hz:={rate:.1f}",
          "-p", f"substep_s:={1.0 / rate:.9f}", "-p", "input_reliability:=reliable",
-         "-p", f"executor:={executor}", "--log-level", "warn"],
+         "-p", f"executor:={executor}", "-p", f"step_on_input:={step_on_input}",
+         "--log-level", "warn"],
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     ctx = rclpy.context.Context()
     rclpy.init(context=ctx)
@@ -116,12 +117,13 @@ def run_rate(rate, seconds, executor):
         while time.monotonic() < target:
             pass
         now = time.time_ns()
+        stamp = now - now % int(round(1e9 / rate)) if grid_stamps else now
         for w in WHEELS:
             m = msgs[w]
-            m.header.stamp.sec, m.header.stamp.nanosec = divmod(now, 10**9)
+            m.header.stamp.sec, m.header.stamp.nanosec = divmod(stamp, 10**9)
             m.twist.twist.linear.y = 0.3 * math.sin(k * period * 3)
             pubs[w].publish(m)
-        sent[now] = time.time_ns()
+        sent[stamp] = time.time_ns()
         k += 1
     time.sleep(0.3)
     done = True
@@ -137,7 +139,9 @@ def run_rate(rate, seconds, executor):
     used = {}
     for recv, st in got:
         i = bisect.bisect_right(stamps, st) - 1
-        if i >= 0 and stamps[i] not in used:
+        # a wrench received before the state was even published cannot have used it (the
+        # tick ran before the state arrived): it belongs to the previous state
+        if i >= 0 and stamps[i] not in used and recv > sent[stamps[i]]:
             used[stamps[i]] = recv - sent[stamps[i]]
     lat = np.array(sorted(used.values())) * 1e-6
     lag = np.array([recv - st for recv, st in got]) * 1e-6
@@ -158,12 +162,18 @@ def main():
     ap.add_argument("--rates", type=float, nargs="+", default=[250.0, 500.0, 1000.0, 2000.0])
     ap.add_argument("--seconds", type=float, default=5.0)
     ap.add_argument("--executor", choices=("events", "single_threaded"), default="events")
+    ap.add_argument("--step-on-input", choices=("false", "true"), default="false",
+                    help="the node's step_on_input parameter")
+    ap.add_argument("--grid-stamps", action="store_true",
+                    help="stamp the wheel states on the rate grid, as a fixed-step simulator "
+                         "does (default: the wall clock)")
     args = ap.parse_args()
-    print(f"tire_node, 4 wheels, substep = 1/rate, executor {args.executor}; "
+    print(f"tire_node, 4 wheels, substep = 1/rate, executor {args.executor}, step_on_input "
+          f"{args.step_on_input}, {'grid' if args.grid_stamps else 'wall-clock'} stamps; "
           f"{args.seconds:g} s per rate")
     print(" rate_Hz  wrench/s  lat_p50_ms  lat_p99_ms  lag_p99_ms  cpu_node  cpu_empty  ratio")
     for rate in args.rates:
-        r = run_rate(rate, args.seconds, args.executor)
+        r = run_rate(rate, args.seconds, args.executor, args.step_on_input, args.grid_stamps)
         print(f"{r['rate']:8.0f}  {r['wrenches'] / args.seconds:8.0f}  {r['p50']:10.3f}  "
               f"{r['p99']:10.3f}  {r['lag99']:10.3f}  "
               f"{100 * r['cpu']:7.1f}%  {100 * r['empty_cpu']:8.1f}%  "

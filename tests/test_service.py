@@ -74,3 +74,19 @@ def test_bad_samples_refused():
     with pytest.raises(ValueError, match="norm"):
         sample_from_wheel_state(0, (0, 0, 0.3), (0, 0, 0, 2), (1, 0, 0), (0, 0, 0), 0.3)
     assert parameters  # the shipped file is what the fixture loads
+
+
+def test_ready_time_waits_for_every_active_wheel(default_params):
+    svc = TireService({"a": Tire(default_params), "b": Tire(default_params)}, 0.001)
+    svc.add_sample("a", sample(0))
+    svc.add_sample("b", sample(0))
+    svc.advance_to(0)
+    svc.add_sample("a", sample(5 * MS))
+    assert svc.ready_ns(10 * MS) is None            # b has nothing newer than the model time
+    svc.add_sample("b", sample(3 * MS))
+    assert svc.ready_ns(10 * MS) == 3 * MS          # both wheels have inputs up to 3 ms
+    assert svc.ready_ns(2 * MS) == 2 * MS           # never beyond the clock
+    svc.advance_to(3 * MS)
+    assert svc.wheels["a"].late == 0
+    svc.add_sample("a", sample(2 * MS))              # its time was stepped already
+    assert svc.wheels["a"].late == 1

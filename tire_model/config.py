@@ -34,6 +34,8 @@ GLOBAL = {
     "input_reliability": ("best_effort", "QoS reliability of the subscriptions",
                           ("best_effort", "reliable"), False),
     "executor": ("events", "rclpy executor", ("events", "single_threaded"), False),
+    "step_on_input": (False, "also advance as soon as every active wheel's input for the "
+                      "next substep has arrived (lower latency; same results)", None, False),
 }
 PER_WHEEL = {
     "tir": ("default_car.tir", "path of the .tir file, or a shipped file's name"),
@@ -55,7 +57,10 @@ def wheel_defaults(wheel: str) -> dict:
 def check(name: str, value) -> None:
     """Raise ConfigError if ``value`` is not valid for the global parameter ``name``."""
     default, _, rule, _ = GLOBAL[name]
-    if isinstance(default, float):
+    if isinstance(default, bool):
+        if not isinstance(value, bool):
+            raise ConfigError(f"parameter '{name}' must be true or false, is {value!r}")
+    elif isinstance(default, float):
         if isinstance(value, bool) or not isinstance(value, float):
             raise ConfigError(f"parameter '{name}' must be a double (write {value}.0 for an "
                               f"integer), is {value!r}")

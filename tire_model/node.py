@@ -5,6 +5,7 @@ owns the timer and publishes. Topics, frames, parameters and QoS: README "ROS 2 
 """
 from __future__ import annotations
 
+import gc
 import math
 import signal
 import sys
@@ -59,6 +60,7 @@ class TireNode(Node):
         self.clock_jumps = 0
         self._last_tick_ns: int | None = None
         self._load = {w: None for w in self.wheel_names}
+        self._step_on_input = self._p("step_on_input")
 
         reliability = (ReliabilityPolicy.RELIABLE if self._p("input_reliability") == "reliable"
                        else ReliabilityPolicy.BEST_EFFORT)
@@ -91,7 +93,8 @@ class TireNode(Node):
         self._declared = []
         for name, (default, desc, rule, runtime) in config.GLOBAL.items():
             kind = {float: ParameterType.PARAMETER_DOUBLE, str: ParameterType.PARAMETER_STRING,
-                    list: ParameterType.PARAMETER_STRING_ARRAY}[type(default)]
+                    list: ParameterType.PARAMETER_STRING_ARRAY,
+                    bool: ParameterType.PARAMETER_BOOL}[type(default)]
             choices = rule if isinstance(default, str) else None
             text = desc + (f" (one of: {', '.join(choices)})" if choices else "")
             descr = ParameterDescriptor(description=text, type=kind, read_only=not runtime)
@@ -205,6 +208,8 @@ class TireNode(Node):
         except ValueError as exc:
             return self._reject(w, str(exc))
         self.service.add_sample(w, sample)
+        if self._step_on_input:
+            self._advance(self.service.ready_ns(self.get_clock().now().nanoseconds))
 
     # --- timer ---------------------------------------------------------------------------
     def _tick(self) -> None:
@@ -214,7 +219,13 @@ class TireNode(Node):
         if self._last_tick_ns is not None and now - self._last_tick_ns > 1.5 * period:
             self.late_ticks += 1
         self._last_tick_ns = now
-        n = self.service.advance_to(now)
+        self._advance(now)
+
+    def _advance(self, t_ns: int | None) -> None:
+        """Run the model up to t_ns and publish what it produced."""
+        if t_ns is None:
+            return
+        n = self.service.advance_to(t_ns)
         if n < 0:
             self.clock_jumps += 1
             self.get_logger().warning("clock jumped (backwards, or forwards by more than "
@@ -265,10 +276,14 @@ class TireNode(Node):
                 msgs.append(f"input outside the .tir validity ranges ({_flag_names(o.flags & 31)})")
             if self.late_ticks:
                 msgs.append(f"{self.late_ticks} late ticks")
+            if ch.late:
+                level = max(level, DiagnosticStatus.WARN)
+                msgs.append(f"{ch.late} inputs arrived after their time had been stepped")
             values = {"received": st["received"], "rejected": st["rejected"],
                       "limited_outputs": st["limited"], "late_ticks": self.late_ticks,
                       "clock_jumps": self.clock_jumps, "model_steps": ch.steps,
                       "ticks": self.ticks, "model_time": self.service.model_ns,
+                      "late_inputs": ch.late,
                       "tir": self.tir[w].path}
             if o is not None:
                 values.update(fz=f"{o.fz:.1f}", kappa=f"{o.kappa:.4f}", alpha=f"{o.alpha:.4f}",
@@ -301,6 +316,11 @@ def main(argv: list[str] | None = None) -> int:
     else:
         executor = SingleThreadedExecutor()
     executor.add_node(node)
+    # Everything built at start-up lives as long as the node: keep the collector off it,
+    # and let it run less often (its pauses showed up as latency outliers).
+    gc.collect()
+    gc.freeze()
+    gc.set_threshold(50_000, 20, 100)
     try:
         # EventsExecutor.spin() ignores signals: spin in slices and check the flag
         while not stop and rclpy.ok():

@@ -16,7 +16,10 @@ Rules (README "Timing"):
   integrating through the gap with stale inputs; substeps before any wheel has an input
   are skipped;
 - a wheel whose newest sample is older than ``input_timeout`` is stale: it keeps stepping
-  with that sample (the tyre holds its last condition) and is reported stale.
+  with that sample (the tyre holds its last condition) and is reported stale;
+- a sample that arrives after the model time passed its stamp is late: the substeps already
+  run cannot be redone, so it counts from the next one on (and an offline replay, which
+  sees every sample in time, differs there); late samples are counted.
 """
 from __future__ import annotations
 
@@ -58,6 +61,7 @@ class WheelChannel:
     output: TireOutput | None = None
     sample: WheelSample | None = None      # the sample used by the last substep
     steps: int = 0
+    late: int = 0                          # samples that arrived after their substep ran
 
 
 class TireService:
@@ -83,6 +87,8 @@ class TireService:
     def add_sample(self, wheel: str, sample: WheelSample) -> None:
         """Buffer an input sample (kept in stamp order; older than needed are dropped)."""
         ch = self.wheels[wheel]
+        if self.model_ns is not None and sample.stamp_ns < self.model_ns:
+            ch.late += 1     # arrived after its substep ran: it counts from the next one on
         i = bisect.bisect_right(ch.stamps, sample.stamp_ns)
         ch.samples.insert(i, sample)
         ch.stamps.insert(i, sample.stamp_ns)
@@ -143,6 +149,19 @@ class TireService:
                 ch.steps += 1
         self.model_ns += n * self.substep_ns
         return n
+
+    def ready_ns(self, now_ns: int) -> int | None:
+        """The latest time every wheel with recent input has samples for: advancing to it
+        uses no sample that is still to come (inputs of one wheel arrive in stamp order).
+        None if no wheel has fresh input or that time is not past the model time."""
+        if self.model_ns is None:
+            return None
+        newest = [ch.stamps[-1] for ch in self.wheels.values()
+                  if ch.stamps and now_ns - ch.stamps[-1] <= self.timeout_ns]
+        if not newest:
+            return None
+        t = min(min(newest), now_ns)
+        return t if t >= self.model_ns + self.substep_ns else None
 
     def is_stale(self, wheel: str, now_ns: int) -> bool:
         ch = self.wheels[wheel]
