@@ -201,8 +201,6 @@ def _build(xp):
             ar0 = fabs(r0phi)
             zeta2 = 1.0 / sqrt(1.0 + (Byp * (ar0 + c.PDYP4 * sqrt(ar0))) ** 2)  # 4.77-4.78
             zeta3 = 1.0 / sqrt(1.0 + (c.PKYP1 * r0phi * r0phi) ** 2)            # 4.79
-        else:
-            zeta1 = zeta2 = zeta3 = 1.0
         Vsy = tan(alpha) * ax                                   # 4.E3 (alpha* = alpha)
         Vs = sqrt((kappa * ax) ** 2 + Vsy ** 2)                 # 4.E5, 3.39
         Vc = sqrt(vx * vx + Vsy * Vsy)
@@ -215,11 +213,15 @@ def _build(xp):
         Cx = c.CX                                               # 4.E11
         mux = ((c.PDX1 + c.PDX2 * dfz) * (1.0 + c.PPX3 * dpi + c.PPX4 * dpi * dpi)
                * (1.0 - c.PDX3 * gx * gx) * lmux)                # 4.E13
-        Dx = mux * Fz * zeta1                                   # 4.E12
+        Dx = mux * Fz                                           # 4.E12
+        if c.TURN_SLIP:
+            Dx = Dx * zeta1
         Kxk = kxk(c, Fz, dfz, dpi)                              # 4.E15
         Bx = Kxk / (Cx * Dx + EPS * sgn1(Dx))                   # 4.E16
         SHx = (c.PHX1 + c.PHX2 * dfz) * c.LHX * smooth * dirn   # 4.E17
-        SVx = Fz * (c.PVX1 + c.PVX2 * dfz) * c.LVX * lmux * smooth * dirn * zeta1  # 4.E18
+        SVx = Fz * (c.PVX1 + c.PVX2 * dfz) * c.LVX * lmux * smooth * dirn  # 4.E18
+        if c.TURN_SLIP:
+            SVx = SVx * zeta1
         kx = kappa + SHx                                        # 4.E10
         Ex = minimum((c.PEX1 + c.PEX2 * dfz + c.PEX3 * dfz * dfz)
                      * (1.0 - c.PEX4 * sign(kx)) * c.LEX, 1.0)  # 4.E14, Ex <= 1
@@ -227,10 +229,14 @@ def _build(xp):
         Fx0 = Dx * sin(Cx * atan(bk - Ex * (bk - atan(bk)))) + SVx        # 4.E9
 
         # ---- pure lateral force Fy0 [P] 4.E19-4.E30, MF 5.2 forms [A] ----------------
-        Kya = kya(c, Fz, gy, dpi) * zeta3                       # 4.E25 [A]
+        Kya = kya(c, Fz, gy, dpi)                               # 4.E25 [A]
+        if c.TURN_SLIP:
+            Kya = Kya * zeta3
         Kyap = Kya + EPS * sgn1(Kya)                            # 4.E39
         if c.MF6:
-            SVyg = Fz * (c.PVY3 + c.PVY4 * dfz) * gy * c.LKYC * lmuy * zeta2  # 4.E28
+            SVyg = Fz * (c.PVY3 + c.PVY4 * dfz) * gy * c.LKYC * lmuy         # 4.E28
+            if c.TURN_SLIP:
+                SVyg = SVyg * zeta2
             Kyg0 = Fz * (c.PKY6 + c.PKY7 * dfz) * (1.0 + c.PPY5 * dpi) * c.LKYC  # 4.E30
             if c.TURN_SLIP:   # camber acts through spin: zeta0 = 0, zeta4 (4.E84) [P]
                 Kya0p = kya(c, Fz, 0.0, dpi) * zeta3
@@ -246,8 +252,10 @@ def _build(xp):
             else:
                 SHy = ((c.PHY1 + c.PHY2 * dfz) * c.LHY
                        + (Kyg0 * gy - SVyg) / Kyap) * smooth * dirn               # 4.E27
-            SVy = (Fz * (c.PVY1 + c.PVY2 * dfz) * c.LVY * lmuy * zeta2
-                   + SVyg) * smooth * dirn                                        # 4.E29
+            svy = Fz * (c.PVY1 + c.PVY2 * dfz) * c.LVY * lmuy
+            if c.TURN_SLIP:
+                svy = svy * zeta2
+            SVy = (svy + SVyg) * smooth * dirn                                    # 4.E29
         else:
             SHy = ((c.PHY1 + c.PHY2 * dfz) * c.LHY + c.PHY3 * gy) * smooth * dirn  # [A] S_Hy
             SVy = (Fz * ((c.PVY1 + c.PVY2 * dfz) * c.LVY + (c.PVY3 + c.PVY4 * dfz) * gy)
@@ -256,7 +264,9 @@ def _build(xp):
         Cy = c.CY                                               # 4.E21
         muy = ((c.PDY1 + c.PDY2 * dfz) * (1.0 + c.PPY3 * dpi + c.PPY4 * dpi * dpi)
                * (1.0 - c.PDY3 * gy * gy) * lmuy)                # 4.E23
-        Dy = muy * Fz * zeta2                                   # 4.E22
+        Dy = muy * Fz                                           # 4.E22
+        if c.TURN_SLIP:
+            Dy = Dy * zeta2
         Ey = minimum((c.PEY1 + c.PEY2 * dfz)
                      * (1.0 + c.PEY5 * gy * gy - (c.PEY3 + c.PEY4 * gy) * sign(ay))
                      * c.LEY, 1.0)                              # 4.E24, Ey <= 1
@@ -312,8 +322,10 @@ def _build(xp):
             Gxa = (cos(Cxa * atan(b1 - Exa * (b1 - atan(b1))))
                    / cos(Cxa * atan(b0 - Exa * (b0 - atan(b0)))))          # 4.E51-4.E52
             Fx = Gxa * Fx0                                      # 4.E50
-            DVyk = (muy * Fz * (c.RVY1 + c.RVY2 * dfz + c.RVY3 * gy) * zeta2
+            DVyk = (muy * Fz * (c.RVY1 + c.RVY2 * dfz + c.RVY3 * gy)
                     / sqrt(1.0 + (c.RVY4 * alpha) ** 2))        # 4.E67
+            if c.TURN_SLIP:
+                DVyk = DVyk * zeta2
             SVyk = DVyk * sin(c.RVY5 * atan(c.RVY6 * kappa)) * c.LVYKA * smooth   # 4.E66
             Byk = ((c.RBY1 + c.RBY4 * gy * gy) * c.LYKA
                    / sqrt(1.0 + (c.RBY2 * (alpha - c.RBY3)) ** 2))  # 4.E62
@@ -439,7 +451,7 @@ _BUILD_SOURCE = None
 _SPECIALISED = ("side", "combined", "on_x", "on_y")   # lower-case attributes inlined too
 
 
-def _specialise(c: Coefficients):
+def _specialise(c: Coefficients, backend=None):
     """The scalar ``evaluate`` of :func:`_build` with this tyre's coefficients inlined.
 
     The same source text, with every ``c.NAME`` replaced by its value: no attribute
@@ -462,7 +474,7 @@ def _specialise(c: Coefficients):
     src = re.sub(rf"\bc\.({names})\b", literal, _BUILD_SOURCE)
     ns = dict(globals())
     exec(compile(src, f"<magic_formula specialised for {c.params.path}>", "exec"), ns)
-    return ns["_build"](_Scalar)[0]
+    return ns["_build"](backend or _Scalar)[0]
 _evaluate_array, _, _, effective_rolling_radius_array = _build(_Array)
 
 
@@ -506,11 +518,14 @@ def evaluate_array(c: Coefficients, fz, kappa, alpha, gamma, vx, omega=None,
     pt = None if phit is None else np.broadcast_to(np.asarray(phit, float), shape).ravel()
     n = arrs[0].size
     out = [np.empty(n) for _ in MFResult._fields]
+    fn = c.__dict__.get("_array")
+    if fn is None:
+        fn = c._array = _specialise(c, _Array)
 
     def run(start: int) -> None:
         sl = slice(start, min(start + _CHUNK, n))
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            res = _evaluate_array(c, *(a[sl] for a in arrs),
+            res = fn(c, *(a[sl] for a in arrs),
                                   omega=None if om is None else om[sl], limits=limits,
                                   pressure=None if pr is None else pr[sl],
                                   phit=None if pt is None else pt[sl])
