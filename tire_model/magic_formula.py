@@ -1,22 +1,25 @@
-"""Steady-state Magic Formula 5.2 / PAC2002 in the ISO-W (TYDEX W-axis) contact frame.
+"""Steady-state Magic Formula (MF 5.2 / PAC2002, MF 6.1 / 6.2) in the ISO-W contact frame.
 
 Forces and moments of the road on the tyre, SI units (N, N m), for inputs
 
 - ``fz`` vertical load [N] (>= 0), ``kappa`` longitudinal slip [-] (report eq. 1),
 - ``alpha`` slip angle [rad] (report eq. 2: tan(alpha) = V_y / |V_x|, positive alpha gives
-  negative Fy), ``gamma`` inclination angle [rad], ``vx`` contact-centre speed V_x [m/s].
+  negative Fy), ``gamma`` inclination angle [rad], ``vx`` contact-centre speed V_x [m/s],
+- optionally ``omega`` wheel spin [rad/s], ``pressure`` inflation pressure [Pa] (MF 6.x) and
+  ``phit`` turn slip [1/m] (MF 6.x in turn-slip mode).
 
 Sources, named in every equation: [P] Pacejka, *Tire and Vehicle Dynamics*, 3rd ed. 2012,
-Section 4.3.2 "Full set of equations" (4.E1-4.E78); [A] the MSC Adams/Tire PAC2002
-documentation (camber scaling gamma_x/y/z, MF 5.2 forms of K_ya, S_Hy, S_Vy, Mz', My);
-[T] the MF-Tyre input limits and low-speed treatment as implemented by MFeval 4.3 (validated
-by its author against TNO MF-Tyre). Valid ranges are the ``.tir`` file's FZMIN..FZMAX,
-KPUMIN..KPUMAX, ALPMIN..ALPMAX, CAMMIN..CAMMAX; with ``limits=True`` inputs are saturated
-to them and :data:`FLAGS` bits say what was limited.
+Section 4.3.2 "Full set of equations" (4.E1-4.E78) and 4.3.3 (turn slip); [A] the MSC
+Adams/Tire PAC2002 documentation (camber scaling gamma_x/y/z, MF 5.2 forms of K_ya, S_Hy,
+S_Vy, Mz', My); [T] the MF-Tyre input limits and low-speed treatment as implemented by MFeval
+4.3 (validated by its author against TNO MF-Tyre). Valid ranges are the ``.tir`` file's
+FZMIN..FZMAX, KPUMIN..KPUMAX, ALPMIN..ALPMAX, CAMMIN..CAMMAX (PRESMIN..PRESMAX for 6.x); with
+``limits=True`` inputs are saturated to them and :data:`FLAGS` bits say what was limited.
 
-The equations are written once, in :func:`_build`, and instantiated twice: with the
-``math`` module for a fast scalar call (:func:`evaluate`) and with numpy for arrays
-(:func:`evaluate_array`). Both give the same numbers; there is no second copy to drift.
+The equations are written once, in :func:`_build`, and instantiated for the ``math`` module
+(:func:`evaluate`, one wheel) and for numpy (:func:`evaluate_array`); for speed both are
+specialised to one tyre's coefficients (:func:`_specialise`: the same source with the values
+inlined), bit-identical to the generic functions. There is no second copy to drift.
 """
 from __future__ import annotations
 
