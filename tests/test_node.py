@@ -273,3 +273,28 @@ def test_mf62_file_in_the_node(ros):
         ros.executor.spin_once(timeout_sec=0.02)
     f = got[-1].wrench.force
     assert f.z > 1000.0 and math.isfinite(f.y)
+
+
+def test_prescribed_load_from_the_load_topic(ros):
+    ros.start("-p", "wheels:=[front_left]", "-p", "input_reliability:=reliable",
+              "-p", "load_source:=topic")
+    state = ros.node.create_publisher(Odometry, "wheels/front_left/state", RELIABLE)
+    load = ros.node.create_publisher(WrenchStamped, "wheels/front_left/load", RELIABLE)
+    got = []
+    ros.node.create_subscription(WrenchStamped, "wheels/front_left/contact_wrench",
+                                 got.append, RELIABLE)
+    ros.spin_until(lambda: state.get_subscription_count() and load.get_subscription_count(),
+                   20, "discovery")
+    time.sleep(0.3)
+    t0 = time.time()
+    while not (got and got[-1].wrench.force.z == 5000.0):
+        assert time.time() - t0 < 15, f"no wrench with the prescribed load ({got[-1:]})"
+        m = WrenchStamped()
+        m.header.frame_id = "front_left_contact"
+        m.wrench.force.z = 5000.0
+        load.publish(m)
+        s = wheel_state(0.3, 1, "front_left")
+        s.header.stamp.sec, s.header.stamp.nanosec = divmod(time.time_ns(), 10**9)
+        state.publish(s)
+        ros.executor.spin_once(timeout_sec=0.02)
+    assert abs(got[-1].wrench.force.y) > 100.0        # a loaded, slipping tyre
