@@ -10,7 +10,6 @@ real time, split into reading, modelling and writing.
 import argparse
 import cProfile
 import io
-import math
 import os
 import pstats
 import sys
@@ -18,9 +17,8 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from tire_model import bag_io, config, parameters  # noqa: E402
+from tire_model import bag_io, config, parameters, rig  # noqa: E402
 
-DEG = math.pi / 180.0
 
 
 def main():
@@ -32,7 +30,7 @@ def main():
     cfg = config.from_yaml(parameters.shipped_file("car4.yaml"))
     cfg.update(rate_hz=args.rate, substep_s=0.001)
     params = parameters.load(parameters.shipped_file("default_car.tir"))
-    man = (lambda t: 15 * DEG * math.sin(2 * math.pi * t / 8.0), lambda t: -1 + 2 * t / 8.0)
+    man = (rig.report_alpha, rig.report_kappa)
     with tempfile.TemporaryDirectory() as tmp:
         inp = os.path.join(tmp, "in")
         n = bag_io.write_maneuver_inputs(inp, {w: man for w in config.DEFAULT_WHEELS}, params,

@@ -10,23 +10,18 @@ Fz 8000 N through the vertical deflection), as wheel states at 100 Hz; the outpu
 A regression test (tests/test_bag.py) replays the inputs and compares with these outputs:
 regenerate only when a change of the model's numbers is intended, and say so in the commit.
 """
-import math
 import os
 import shutil
 import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from tire_model import bag_io, config, parameters  # noqa: E402
+from tire_model import bag_io, config, parameters, rig  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 OUT = os.path.join(ROOT, "tests", "data", "golden_report")
-DEG = math.pi / 180.0
-MANEUVERS = {
-    "front_left": (lambda t: 15 * DEG * math.sin(2 * math.pi * t / 8.0), lambda t: 0.0),
-    "front_right": (lambda t: 15 * DEG * math.sin(2 * math.pi * t / 8.0),
-                    lambda t: -1.0 + 2.0 * t / 8.0),
-}
+MANEUVERS = {"front_left": (rig.report_alpha, lambda t: 0.0),
+             "front_right": (rig.report_alpha, rig.report_kappa)}
 
 
 def main():

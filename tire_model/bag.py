@@ -159,14 +159,11 @@ def cmd_replay(args) -> int:
 
 
 def config_path(name: str) -> str:
-    import os
     from . import parameters
-    if os.path.isfile(name):
-        return name
     try:
-        return parameters.shipped_file(name)
+        return parameters.find(name)
     except FileNotFoundError:
-        raise config.ConfigError(f"{name}: no such config file") from None
+        raise config.ConfigError(f"{name}: no such config file, and no shipped one") from None
 
 
 def cmd_compare(args) -> int:

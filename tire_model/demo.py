@@ -42,6 +42,7 @@ def main(argv: list[str] | None = None) -> int:
 
     from . import cdr, magic_formula as mf, parameters
     from .kinematics import upright_wheel_state
+    from .rig import report_alpha
 
     params = parameters.load(parameters.shipped_file("default_car.tir"))
     coeffs = mf.Coefficients(params)
@@ -69,7 +70,7 @@ def main(argv: list[str] | None = None) -> int:
         rig.create_subscription(WrenchStamped, f"wheels/{w}/contact_wrench", on_wrench(w), qos)
 
     def state(w, t_rel, stamp_ns):
-        alpha = 15 * DEG * math.sin(2 * math.pi * t_rel / args.duration)
+        alpha = report_alpha(t_rel, args.duration)
         x0, y0 = wheels[w]
         wheel = upright_wheel_state(V, alpha, 0.0, height, re, x0 + V * t_rel, y0)
         return cdr.encode_odometry(stamp_ns, "odom", w, *wheel), alpha

@@ -81,8 +81,7 @@ def run(tir: str, input_csv: str, output_csv: str, use_mode: int | None = None,
     params = parameters.load(parameters.resolve(tir))
     for w in params.warnings:
         print(f"tire-eval: warning: {w}", file=sys.stderr)
-    sign = frames.side_sign(params.tyreside, side, params.use_mode.mirrored
-                            if use_mode is None else use_mode < 0)
+    sign = frames.tire_side_sign(params, side, use_mode)
     coeffs = mf.Coefficients(params, side=sign, use_mode=use_mode)
     cols = read_inputs(input_csv)
     if "pressure" in cols and not coeffs.MF6:

@@ -39,6 +39,12 @@ def side_sign(tyreside: str, mounted_side: str | None, use_mode_mirrored: bool =
     return sign
 
 
+def tire_side_sign(params, mounted_side: str | None, use_mode: int | None = None) -> int:
+    """side_sign for a parameter set, with an optional USE_MODE override (its sign mirrors)."""
+    mirrored = params.use_mode.mirrored if use_mode is None else use_mode < 0
+    return side_sign(params.tyreside, mounted_side, mirrored)
+
+
 def quat_to_matrix(x: float, y: float, z: float, w: float, tol: float = 1e-3):
     """3x3 rotation (nested tuples, rows) of a unit quaternion; ValueError if not unit.
 

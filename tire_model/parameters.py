@@ -365,12 +365,17 @@ def shipped_file(name: str) -> str:
     return path
 
 
-def resolve(path_or_name: str) -> str:
-    """A path as given if it exists, else the shipped file of that name."""
+def find(path_or_name: str) -> str:
+    """A path as given if it exists, else the shipped file of that name (FileNotFoundError)."""
     if os.path.isfile(path_or_name):
         return path_or_name
+    return shipped_file(path_or_name)
+
+
+def resolve(path_or_name: str) -> str:
+    """:func:`find` for a ``.tir`` file: TirError if there is neither."""
     try:
-        return shipped_file(path_or_name)
+        return find(path_or_name)
     except FileNotFoundError:
         raise TirError(path_or_name, "no such file, and no shipped parameter file of that "
                                      "name") from None

@@ -40,6 +40,16 @@ V_REPORT = 16.6                      # m/s, report section 4
 DEG = math.pi / 180.0
 
 
+def report_alpha(t: float, period: float = 8.0) -> float:
+    """The report's slip angle [rad]: 15 deg sin(2 pi t / 8 s) (section 4)."""
+    return 15 * DEG * math.sin(2 * math.pi * t / period)
+
+
+def report_kappa(t: float, duration: float = 8.0) -> float:
+    """The report's combined-case slip ratio: -1 to 1 linearly over 8 s (section 4.2)."""
+    return -1.0 + 2.0 * t / duration
+
+
 def _slips(alpha, kappa, v=V_REPORT, duration=8.0):
     """A maneuver given as kinematic slips over time at constant |V|."""
     return duration, lambda t, re, fz: contact_from_slips(v, kappa(t), alpha(t), 0.0, fz, re)
@@ -76,10 +86,8 @@ def _standstill(seed=1, noise=1e-3):
 
 
 MANEUVERS = {
-    "lateral": lambda: _slips(lambda t: 15 * DEG * math.sin(2 * math.pi * t / 8.0),
-                              lambda t: 0.0),
-    "combined": lambda: _slips(lambda t: 15 * DEG * math.sin(2 * math.pi * t / 8.0),
-                               lambda t: -1.0 + 2.0 * t / 8.0),
+    "lateral": lambda: _slips(report_alpha, lambda t: 0.0),
+    "combined": lambda: _slips(report_alpha, report_kappa),
     "constant": lambda: _slips(lambda t: 5 * DEG, lambda t: 0.05, duration=4.0),
     "step_steer": lambda: _slips(lambda t: 5 * DEG if t >= 0.5 else 0.0, lambda t: 0.0,
                                  duration=2.0),

@@ -147,9 +147,8 @@ class Tire:
         if friction_scale != 1.0:
             params = params.with_values(LMUX=params.LMUX * friction_scale,
                                         LMUY=params.LMUY * friction_scale)
-        mirrored = params.use_mode.mirrored if use_mode is None else use_mode < 0
         self.params = params
-        self.side_sign = frames.side_sign(params.tyreside, side, mirrored)
+        self.side_sign = frames.tire_side_sign(params, side, use_mode)
         self.coeffs = mf.Coefficients(params, side=self.side_sign, use_mode=use_mode)
         self.model = model
         self.nonlinear = nonlinear
