@@ -205,12 +205,18 @@ def _build(xp):
             zeta2 = 1.0 / sqrt(1.0 + (Byp * (ar0 + c.PDYP4 * sqrt(ar0))) ** 2)  # 4.77-4.78
             zeta3 = 1.0 / sqrt(1.0 + (c.PKYP1 * r0phi * r0phi) ** 2)            # 4.79
         Vsy = tan(alpha) * ax                                   # 4.E3 (alpha* = alpha)
-        Vs = sqrt((kappa * ax) ** 2 + Vsy ** 2)                 # 4.E5, 3.39
         Vc = sqrt(vx * vx + Vsy * Vsy)
         cos_ap = vx / (Vc + EPS)                                # 4.E6, 4.E6a: cos(alpha')
-        lmux = c.LMUX / (1.0 + c.LMUV * Vs / c.LONGVL)          # 4.E7 (4.E8 with A_mu = 1)
-        lmuy = c.LMUY / (1.0 + c.LMUV * Vs / c.LONGVL)
-        gx, gy, gz = gamma * c.LGAX, gamma * c.LGAY, gamma * c.LGAZ   # [A] scaled camber
+        if c.LMUV != 0.0:   # friction decaying with slip speed (otherwise exactly LMUX, LMUY)
+            Vs = sqrt((kappa * ax) ** 2 + Vsy ** 2)             # 4.E5, 3.39
+            lmux = c.LMUX / (1.0 + c.LMUV * Vs / c.LONGVL)      # 4.E7 (4.E8 with A_mu = 1)
+            lmuy = c.LMUY / (1.0 + c.LMUV * Vs / c.LONGVL)
+        else:
+            lmux, lmuy = c.LMUX, c.LMUY
+        # [A] scaled camber (a factor of exactly 1 is skipped: the same numbers, less work)
+        gx = gamma if c.LGAX == 1.0 else gamma * c.LGAX
+        gy = gamma if c.LGAY == 1.0 else gamma * c.LGAY
+        gz = gamma if c.LGAZ == 1.0 else gamma * c.LGAZ
 
         # ---- pure longitudinal force Fx0 [P] 4.E9-4.E18 ------------------------------
         Cx = c.CX                                               # 4.E11
