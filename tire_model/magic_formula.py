@@ -328,8 +328,9 @@ def _build(xp):
             SHxa = c.RHX1                                       # 4.E57
             as_ = alpha + SHxa                                  # 4.E53
             b0, b1 = Bxa * SHxa, Bxa * as_
-            Gxa = (cos(Cxa * atan(b1 - Exa * (b1 - atan(b1))))
-                   / cos(Cxa * atan(b0 - Exa * (b0 - atan(b0)))))          # 4.E51-4.E52
+            Gxa = cos(Cxa * atan(b1 - Exa * (b1 - atan(b1))))      # 4.E51
+            if c.RHX1 != 0.0:                                     # 4.E52: G_xa0 (1 if SHxa = 0)
+                Gxa = Gxa / cos(Cxa * atan(b0 - Exa * (b0 - atan(b0))))
             Fx = Gxa * Fx0                                      # 4.E50
             DVyk = (muy * Fz * (c.RVY1 + c.RVY2 * dfz + c.RVY3 * gy)
                     / sqrt(1.0 + (c.RVY4 * alpha) ** 2))        # 4.E67
@@ -343,8 +344,9 @@ def _build(xp):
             SHyk = c.RHY1 + c.RHY2 * dfz                        # 4.E65
             ks = kappa + SHyk                                   # 4.E61
             b0, b1 = Byk * SHyk, Byk * ks
-            Gyk = (cos(Cyk * atan(b1 - Eyk * (b1 - atan(b1))))
-                   / cos(Cyk * atan(b0 - Eyk * (b0 - atan(b0)))))          # 4.E59-4.E60
+            Gyk = cos(Cyk * atan(b1 - Eyk * (b1 - atan(b1))))      # 4.E59
+            if c.RHY1 != 0.0 or c.RHY2 != 0.0:                    # 4.E60: G_yk0 (1 if SHyk = 0)
+                Gyk = Gyk / cos(Cyk * atan(b0 - Eyk * (b0 - atan(b0))))
             Fy = Gyk * Fy0 + SVyk                               # 4.E58
             kk = (Kxk / Kyap) ** 2 * kappa * kappa
             ar_eq = atan(sqrt(tan(ar) ** 2 + kk)) * sign(ar)    # 4.E78
