@@ -4,7 +4,6 @@ The steady-state equations themselves are refereed by the MFeval grid (test_orac
 MFeval's grid has neither pressure variation nor turn slip, so those are tested here
 against what the physics and the equations' own structure require.
 """
-import math
 
 import numpy as np
 import pytest
