@@ -51,7 +51,7 @@ def cmd_record(args) -> int:
     qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT)
     subscribed, counts = {}, {}
     deadline = time.monotonic() + args.discovery
-    end = None if args.duration is None else None
+    end = None          # set once recording starts
     with writer:
         started = None
         while not stop and rclpy.ok():

@@ -272,6 +272,8 @@ class Comparison:
     extra: dict = field(default_factory=dict)      # topic -> stamps in B not in A
     text: dict = field(default_factory=dict)       # topic -> count of string mismatches
     matched: dict = field(default_factory=dict)
+    a: dict = field(default_factory=dict)          # the decoded messages compared (read_topics)
+    b: dict = field(default_factory=dict)
 
     def regression(self, allow_missing: bool = False) -> bool:
         if any(d.violations for d in self.fields.values()) or any(self.text.values()):
@@ -283,7 +285,7 @@ def compare(a_path: str, b_path: str, topics: list[str] | None = None, atol: flo
             rtol: float = 1e-9, skip=("header.stamp.sec", "header.stamp.nanosec")) -> Comparison:
     """Match the messages of each topic by stamp; per field the max and RMS difference."""
     A, B = read_topics(a_path, topics), read_topics(b_path, topics)
-    res = Comparison()
+    res = Comparison(a=A, b=B)
     for topic in sorted(set(A) | set(B)):
         a, b = A.get(topic, {}), B.get(topic, {})
         res.missing[topic] = sorted(set(a) - set(b))
@@ -316,7 +318,7 @@ def plot_worst(comp: Comparison, a_path: str, b_path: str, png: str) -> str | No
     """Overlay of the channel with the largest difference relative to its range."""
     if not comp.fields:
         return None
-    A, B = read_topics(a_path), read_topics(b_path)
+    A, B = comp.a, comp.b                       # what compare() decoded: not read again
 
     def score(item):
         (topic, name), d = item

@@ -28,7 +28,6 @@ from .service import SLIP_FIELDS, sample_from_wheel_state, slip_values, wheel_fr
 from .tir_reader import TirError
 from .transient import TIRE_FLAGS
 
-MODELS = config.GLOBAL["model"][2]
 SLIP_LABEL = ",".join(SLIP_FIELDS)
 RUNTIME = {name for name, (*_, runtime) in config.GLOBAL.items() if runtime}
 
@@ -138,14 +137,11 @@ class TireNode(Node):
         for p in params:
             if p.name not in RUNTIME:
                 continue
-            v = p.value
-            if p.name == "model" and v not in MODELS:
-                return SetParametersResult(successful=False,
-                                           reason=f"model must be one of {MODELS}, not {v!r}")
-            if p.name != "model" and not (isinstance(v, float) and math.isfinite(v)):
-                return SetParametersResult(successful=False,
-                                           reason=f"{p.name} must be a finite double, not {v!r}")
-            new[p.name] = v
+            try:               # the same validation as at start-up and in tire-bag replay
+                config.check(p.name, p.value)
+            except ConfigError as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
+            new[p.name] = p.value
         if not new:
             return SetParametersResult(successful=True)
         old = dict(self._params)
