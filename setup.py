@@ -25,11 +25,11 @@ setup(
     tests_require=["pytest"],
     entry_points={
         "console_scripts": [
-            "tire-eval = tire_model.eval:main",
-            "tire-rig = tire_model.rig:main",
-            "tire_node = tire_model.node:main",
-            "tire-demo = tire_model.demo:main",
-            "tire-bag = tire_model.bag:main",
+            "tire-eval = tire_model.cli.evaluate:main",
+            "tire-rig = tire_model.cli.rig:main",
+            "tire_node = tire_model.ros.node:main",
+            "tire-demo = tire_model.ros.demo:main",
+            "tire-bag = tire_model.cli.bag:main",
         ],
     },
 )

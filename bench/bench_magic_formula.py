@@ -18,7 +18,7 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from tire_model import magic_formula as mf, parameters  # noqa: E402
+from tire_model import magic_formula as mf, tire_properties  # noqa: E402
 
 
 def median_us(fn, args_list, repeat=7):
@@ -49,7 +49,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--points", type=int, default=1_000_000)
     args = ap.parse_args()
-    c = mf.Coefficients(parameters.load(parameters.shipped_file("default_car.tir")))
+    c = mf.Coefficients(tire_properties.load(tire_properties.shipped_file("default_car.tir")))
     rng = np.random.default_rng(1)
     n = args.points
     pts = [rng.uniform(1000, 8000, n), rng.uniform(-1, 1, n), rng.uniform(-0.3, 0.3, n),

@@ -67,7 +67,7 @@ def measure_cpu(proc, seconds):
 
 def run_rate(rate, seconds, executor, step_on_input="false", grid_stamps=False):
     node = subprocess.Popen(
-        [sys.executable, "-m", "tire_model.node", "--ros-args", "-p", f"rate_hz:={rate:.1f}",
+        [sys.executable, "-m", "tire_model.ros.node", "--ros-args", "-p", f"rate_hz:={rate:.1f}",
          "-p", f"substep_s:={1.0 / rate:.9f}", "-p", "input_reliability:=reliable",
          "-p", f"executor:={executor}", "-p", f"step_on_input:={step_on_input}",
          "--log-level", "warn"],

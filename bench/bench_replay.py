@@ -17,7 +17,8 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from tire_model import bag_io, config, parameters, rig  # noqa: E402
+from tire_model.ros import bag_files  # noqa: E402
+from tire_model import node_config, tire_properties, maneuvers  # noqa: E402
 
 
 
@@ -27,19 +28,19 @@ def main():
     ap.add_argument("--rate", type=float, default=1000.0)
     ap.add_argument("--profile", action="store_true", help="print where the time goes")
     args = ap.parse_args()
-    cfg = config.from_yaml(parameters.shipped_file("car4.yaml"))
+    cfg = node_config.from_yaml(tire_properties.shipped_file("car4.yaml"))
     cfg.update(rate_hz=args.rate, substep_s=0.001)
-    params = parameters.load(parameters.shipped_file("default_car.tir"))
-    man = (rig.report_alpha, rig.report_kappa)
+    params = tire_properties.load(tire_properties.shipped_file("default_car.tir"))
+    man = (maneuvers.report_alpha, maneuvers.report_kappa)
     with tempfile.TemporaryDirectory() as tmp:
         inp = os.path.join(tmp, "in")
-        n = bag_io.write_maneuver_inputs(inp, {w: man for w in config.DEFAULT_WHEELS}, params,
+        n = bag_files.write_maneuver_inputs(inp, {w: man for w in node_config.DEFAULT_WHEELS}, params,
                                          rate_hz=args.rate, duration=args.seconds)
         prof = cProfile.Profile() if args.profile else None
         t0 = time.perf_counter()
         if prof:
             prof.enable()
-        res = bag_io.replay(inp, cfg, os.path.join(tmp, "out"), progress=False)
+        res = bag_files.replay(inp, cfg, os.path.join(tmp, "out"), progress=False)
         if prof:
             prof.disable()
         wall = time.perf_counter() - t0

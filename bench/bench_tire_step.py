@@ -16,7 +16,7 @@ import time
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from tire_model import kinematics as K, parameters  # noqa: E402
+from tire_model import kinematics as K, tire_properties  # noqa: E402
 from tire_model.transient import Tire  # noqa: E402
 
 
@@ -31,7 +31,7 @@ def median_us(fn, n=5000, repeat=7):
 
 
 def main():
-    p = parameters.load(parameters.shipped_file("default_car.tir"))
+    p = tire_properties.load(tire_properties.shipped_file("default_car.tir"))
     R = np.eye(3)
     states = [([0.0, 0.0, 0.30], R, [15.0, 0.3 * math.sin(i / 50), 0.0],
                [0.0, 15.0 / 0.305 * (1 + 0.05 * math.sin(i / 30)), 0.1]) for i in range(500)]

@@ -16,22 +16,23 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from tire_model import bag_io, config, parameters, rig  # noqa: E402
+from tire_model.ros import bag_files  # noqa: E402
+from tire_model import node_config, tire_properties, maneuvers  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 OUT = os.path.join(ROOT, "tests", "data", "golden_report")
-MANEUVERS = {"front_left": (rig.report_alpha, lambda t: 0.0),
-             "front_right": (rig.report_alpha, rig.report_kappa)}
+MANEUVERS = {"front_left": (maneuvers.report_alpha, lambda t: 0.0),
+             "front_right": (maneuvers.report_alpha, maneuvers.report_kappa)}
 
 
 def main():
-    cfg = config.from_yaml(parameters.shipped_file("car4.yaml"))
-    params = parameters.load(parameters.shipped_file("default_car.tir"))
+    cfg = node_config.from_yaml(tire_properties.shipped_file("car4.yaml"))
+    params = tire_properties.load(tire_properties.shipped_file("default_car.tir"))
     with tempfile.TemporaryDirectory() as tmp:
         inputs = os.path.join(tmp, "inputs")
-        bag_io.write_maneuver_inputs(inputs, MANEUVERS, params)
+        bag_files.write_maneuver_inputs(inputs, MANEUVERS, params)
         shutil.rmtree(OUT, ignore_errors=True)
-        res = bag_io.replay(inputs, cfg, OUT, with_inputs=True, progress=False)
+        res = bag_files.replay(inputs, cfg, OUT, with_inputs=True, progress=False)
     size = sum(os.path.getsize(os.path.join(OUT, f)) for f in os.listdir(OUT))
     print(f"wrote {OUT}: {res['inputs']} inputs, {res['outputs']} outputs, {size / 1024:.0f} kB")
 

@@ -5,7 +5,7 @@ import os
 import numpy as np
 import pytest
 
-from tire_model import magic_formula as mf, parameters
+from tire_model import magic_formula as mf, tire_properties
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SHARED = os.path.normpath(os.path.join(ROOT, "..", "shared"))
@@ -27,7 +27,7 @@ def load_oracle(name: str) -> np.ndarray:
 
 @pytest.fixture(scope="session")
 def default_params():
-    return parameters.load(parameters.shipped_file("default_car.tir"))
+    return tire_properties.load(tire_properties.shipped_file("default_car.tir"))
 
 
 @pytest.fixture(scope="session")

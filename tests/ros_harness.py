@@ -10,7 +10,9 @@ import pytest
 rclpy = pytest.importorskip("rclpy", reason="rclpy not installed: run scripts/test.sh")
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 
-_domains = itertools.count((os.getpid() % 40) * 5 + 1)
+# TIRE_TEST_DOMAIN_BASE keeps concurrent test runs on one machine apart (each its own range)
+_domains = itertools.count(int(os.environ.get("TIRE_TEST_DOMAIN_BASE", 0))
+                           or (os.getpid() % 40) * 5 + 1)
 
 
 def ros_env(domain: int) -> dict:
@@ -34,7 +36,7 @@ class RosTest:
         self.proc = None
 
     def start(self, *ros_args: str) -> subprocess.Popen:
-        cmd = [sys.executable, "-m", "tire_model.node", "--ros-args", *ros_args]
+        cmd = [sys.executable, "-m", "tire_model.ros.node", "--ros-args", *ros_args]
         self.proc = subprocess.Popen(cmd, env=self.env, stdout=subprocess.PIPE,
                                      stderr=subprocess.STDOUT, text=True)
         return self.proc

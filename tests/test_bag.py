@@ -7,7 +7,11 @@ import sys
 
 import pytest
 
-from tire_model import bag, bag_io, config, parameters
+from tire_model.cli import bag
+
+from tire_model.ros import bag_files
+
+from tire_model import node_config, tire_properties
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 GOLDEN = os.path.join(ROOT, "tests", "data", "golden_report")
@@ -18,13 +22,13 @@ INPUT_TOPICS = ["/wheels/front_left/state", "/wheels/front_right/state"]
 
 @pytest.fixture(scope="module")
 def cfg():
-    return config.from_yaml(parameters.shipped_file("car4.yaml"))
+    return node_config.from_yaml(tire_properties.shipped_file("car4.yaml"))
 
 
 @pytest.fixture(scope="module")
 def replayed(tmp_path_factory, cfg):
     out = str(tmp_path_factory.mktemp("replay") / "out")
-    bag_io.replay(GOLDEN, cfg, out, progress=False)
+    bag_files.replay(GOLDEN, cfg, out, progress=False)
     return out
 
 
@@ -38,13 +42,13 @@ def test_golden_bag_regression(replayed, capsys):
 
 def test_golden_bag_detects_a_changed_coefficient(tmp_path, cfg):
     tir = tmp_path / "changed.tir"
-    tir.write_text(open(parameters.shipped_file("default_car.tir")).read().replace(
+    tir.write_text(open(tire_properties.shipped_file("default_car.tir")).read().replace(
         "PKY1                     = -17.0", "PKY1                     = -16.8"))
     changed = {**cfg, "wheel_cfg": {w: {**c, "tir": str(tir)}
                                     for w, c in cfg["wheel_cfg"].items()}}
     out = str(tmp_path / "out")
-    bag_io.replay(GOLDEN, changed, out, progress=False)
-    comp = bag_io.compare(GOLDEN, out, OUTPUT_TOPICS)
+    bag_files.replay(GOLDEN, changed, out, progress=False)
+    comp = bag_files.compare(GOLDEN, out, OUTPUT_TOPICS)
     assert comp.regression()
     fy = comp.fields[("/wheels/front_left/contact_wrench", "wrench.force.y")]
     assert fy.max_abs > 10.0                       # tens of newtons of lateral force
@@ -53,18 +57,18 @@ def test_golden_bag_detects_a_changed_coefficient(tmp_path, cfg):
 
 def test_replay_is_deterministic(tmp_path, cfg, replayed):
     again = str(tmp_path / "again")
-    bag_io.replay(GOLDEN, cfg, again, progress=False)
-    comp = bag_io.compare(replayed, again, atol=0.0, rtol=0.0)
+    bag_files.replay(GOLDEN, cfg, again, progress=False)
+    comp = bag_files.compare(replayed, again, atol=0.0, rtol=0.0)
     assert not comp.regression() and sum(comp.matched.values()) == 4800
 
 
 def test_bags_pass_the_jazzy_format_check(tmp_path, cfg, replayed):
-    assert bag_io.check(GOLDEN) == []
-    assert bag_io.check(replayed) == []
+    assert bag_files.check(GOLDEN) == []
+    assert bag_files.check(replayed) == []
     sq = str(tmp_path / "sq")
-    bag_io.replay(GOLDEN, cfg, sq, storage="sqlite3", progress=False)
-    assert bag_io.check(sq) == []
-    assert not bag_io.compare(replayed, sq, atol=0.0, rtol=0.0).regression()
+    bag_files.replay(GOLDEN, cfg, sq, storage="sqlite3", progress=False)
+    assert bag_files.check(sq) == []
+    assert not bag_files.compare(replayed, sq, atol=0.0, rtol=0.0).regression()
 
 
 def test_format_check_finds_problems(tmp_path):
@@ -73,7 +77,7 @@ def test_format_check_finds_problems(tmp_path):
     meta = broken / "metadata.yaml"
     meta.write_text(meta.read_text().replace("version: 9", "version: 5").replace(
         "RIHS01_8dc3", "RIHS01_0000", 1))
-    problems = bag_io.check(str(broken))
+    problems = bag_files.check(str(broken))
     assert any("version 5" in p for p in problems)
     assert any("type_description_hash" in p for p in problems)
     assert bag.main(["check", str(broken)]) == 1
@@ -91,7 +95,7 @@ def test_bad_bag_and_config(tmp_path, capsys):
 
 def test_config_yaml_matches_node_defaults(cfg):
     assert cfg["rate_hz"] == 100.0 and cfg["wheel_cfg"]["rear_right"]["side"] == "right"
-    assert list(cfg["wheel_cfg"]) == config.DEFAULT_WHEELS
+    assert list(cfg["wheel_cfg"]) == node_config.DEFAULT_WHEELS
 
 
 def test_live_node_recorded_equals_offline_replay(tmp_path, replayed):
@@ -100,16 +104,16 @@ def test_live_node_recorded_equals_offline_replay(tmp_path, replayed):
     from .ros_harness import _domains, ros_env
     env = ros_env(next(_domains) % 200 + 1)
     py = sys.executable
-    node = subprocess.Popen([py, "-m", "tire_model.node", "--ros-args", "--params-file",
-                             parameters.shipped_file("car4.yaml"), "-p", "use_sim_time:=true",
+    node = subprocess.Popen([py, "-m", "tire_model.ros.node", "--ros-args", "--params-file",
+                             tire_properties.shipped_file("car4.yaml"), "-p", "use_sim_time:=true",
                              "-p", "input_reliability:=reliable"], env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     recorded = str(tmp_path / "recorded")
-    rec = subprocess.Popen([py, "-m", "tire_model.bag", "record", recorded, "--topics",
+    rec = subprocess.Popen([py, "-m", "tire_model.cli.bag", "record", recorded, "--topics",
                             *OUTPUT_TOPICS, "--discovery", "20"], env=env,
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     try:
-        play = subprocess.run([py, "-m", "tire_model.bag", "play", GOLDEN, "--clock",
+        play = subprocess.run([py, "-m", "tire_model.cli.bag", "play", GOLDEN, "--clock",
                                "--topics", *INPUT_TOPICS, "--discovery", "20"], env=env,
                               capture_output=True, text=True, timeout=120)
         assert play.returncode == 0, play.stderr
@@ -120,7 +124,7 @@ def test_live_node_recorded_equals_offline_replay(tmp_path, replayed):
         node_out = node.communicate(timeout=30)[0]
     assert rec.returncode == 0, rec_out
     assert node.returncode == 0, node_out
-    comp = bag_io.compare(replayed, recorded, OUTPUT_TOPICS, atol=1e-9, rtol=1e-9)
+    comp = bag_files.compare(replayed, recorded, OUTPUT_TOPICS, atol=1e-9, rtol=1e-9)
     worst = max(d.max_abs for d in comp.fields.values())
     matched = sum(comp.matched.values())
     print(f"live vs offline: {matched} messages matched by stamp, largest difference "

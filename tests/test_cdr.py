@@ -4,7 +4,7 @@ import random
 
 import pytest
 
-from tire_model import cdr
+from tire_model.ros import cdr
 
 rclpy = pytest.importorskip("rclpy", reason="rclpy not installed: run scripts/test.sh")
 from geometry_msgs.msg import WrenchStamped  # noqa: E402

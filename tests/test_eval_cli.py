@@ -4,7 +4,7 @@ import csv
 import numpy as np
 import pytest
 
-from tire_model import eval as tire_eval
+from tire_model.cli import evaluate as tire_eval
 
 from .conftest import load_oracle, shared_path
 

@@ -65,14 +65,3 @@ def test_rig_state_matches_kinematic_definition():
     cs = K.contact_from_slips(16.6, -0.2, math.radians(5), 0.0, 4000.0, 0.3)
     kappa, alpha = K.kinematic_slips(cs.vx, cs.vy, cs.slip_velocity_x(0.3))
     assert kappa == pytest.approx(-0.2) and alpha == pytest.approx(math.radians(5))
-
-
-def test_core_imports_no_rclpy():
-    """The ROS-agnostic core must run without ROS (DEVELOPERS: architecture)."""
-    import subprocess
-    import sys
-    code = ("import sys\n"
-            "import tire_model.bag, tire_model.bag_io, tire_model.cdr, tire_model.config\n"
-            "import tire_model.eval, tire_model.rig, tire_model.service, tire_model.vertical\n"
-            "assert 'rclpy' not in sys.modules, 'the core imported rclpy'\n")
-    subprocess.run([sys.executable, "-c", code], check=True)

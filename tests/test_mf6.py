@@ -8,7 +8,9 @@ against what the physics and the equations' own structure require.
 import numpy as np
 import pytest
 
-from tire_model import eval as tire_eval, magic_formula as mf, parameters, rig
+from tire_model.cli import evaluate as tire_eval
+
+from tire_model import magic_formula as mf, tire_properties, maneuvers
 
 from .conftest import shared_path
 
@@ -17,12 +19,12 @@ V = 16.6
 
 @pytest.fixture(scope="module")
 def p61():
-    return parameters.load(shared_path("tir", "MagicFormula61_Parameters.tir"))
+    return tire_properties.load(shared_path("tir", "MagicFormula61_Parameters.tir"))
 
 
 @pytest.fixture(scope="module")
 def p62():
-    return parameters.load(shared_path("tir", "MagicFormula62_Parameters.tir"))
+    return tire_properties.load(shared_path("tir", "MagicFormula62_Parameters.tir"))
 
 
 def test_mf62_loads_and_has_the_mf61_forces(p61, p62):
@@ -44,7 +46,7 @@ def test_mf62_through_tire_eval_and_rig(tmp_path, p62):
     assert tire_eval.main(["--tir", path, "--input", str(inp), "--output", str(out)]) == 0
     got = np.genfromtxt(out, delimiter=",", names=True)
     assert np.all(np.isfinite(got["fy"])) and got["fy"][0] != got["fy"][1]
-    d = rig.run("lateral", p62, dt=0.01, fz=4000.0)     # relaxation: carcass stiffness
+    d = maneuvers.run("lateral", p62, dt=0.01, fz=4000.0)     # relaxation: carcass stiffness
     assert np.all(np.isfinite(d["fy"])) and np.abs(d["fy"]).max() > 3000.0
     assert 0.05 < d["sigma_alpha"][-1] < 1.0 and 0.05 < d["sigma_kappa"][-1] < 1.0
 
@@ -141,7 +143,7 @@ def test_mf61_vertical_model_matches_oracle():
     from tire_model import vertical
     from .conftest import load_oracle
     d = load_oracle("MagicFormula61_Parameters_useMode111.csv.gz")[::53]
-    c = mf.Coefficients(parameters.load(shared_path("tir", "MagicFormula61_Parameters.tir")))
+    c = mf.Coefficients(tire_properties.load(shared_path("tir", "MagicFormula61_Parameters.tir")))
     for r in d:
         rho = vertical.deflection_61(c, r["in_Fz_N"], r["omega"], r["Fx"], r["Fy"])
         assert rho == pytest.approx(r["rho"], rel=1e-12)

@@ -18,10 +18,11 @@ from rosgraph_msgs.msg import Clock  # noqa: E402
 from std_msgs.msg import Float64MultiArray  # noqa: E402
 
 from rclpy.serialization import deserialize_message  # noqa: E402
-from tire_model import cdr, parameters  # noqa: E402
+from tire_model.ros import cdr  # noqa: E402
+from tire_model import tire_properties  # noqa: E402
 from tire_model.kinematics import upright_wheel_state  # noqa: E402
-from tire_model.service import SLIP_FIELDS  # noqa: E402
-from tire_model.service import TireService, sample_from_wheel_state, wheel_frame_wrench  # noqa
+from tire_model.tire_grid import SLIP_FIELDS  # noqa: E402
+from tire_model.tire_grid import TireGrid, sample_from_wheel_state, wheel_frame_wrench  # noqa
 from tire_model.transient import Tire  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -117,8 +118,8 @@ def test_node_matches_offline_core(ros):
             else:
                 tick(stamp)   # rclpy takes /clock best-effort; the same time never ticks twice
     # offline: the same samples through the same core service
-    p = parameters.load(parameters.shipped_file("default_car.tir"))
-    svc = TireService({w: Tire(p, side="left" if "left" in w else "right") for w in wheels},
+    p = tire_properties.load(tire_properties.shipped_file("default_car.tir"))
+    svc = TireGrid({w: Tire(p, side="left" if "left" in w else "right") for w in wheels},
                       0.001)
     for w in wheels:
         for m in msgs[w]:
@@ -203,7 +204,7 @@ def test_invalid_parameters_refused_at_startup(ros, args, message):
 
 def test_broken_tir_stops_startup(ros, tmp_path):
     bad = tmp_path / "broken.tir"
-    bad.write_text(open(parameters.shipped_file("default_car.tir")).read()
+    bad.write_text(open(tire_properties.shipped_file("default_car.tir")).read()
                    .replace("PKY1 ", "PKYONE "))
     proc = ros.start("-p", f"front_left.tir:={bad}")
     out, _ = proc.communicate(timeout=30)

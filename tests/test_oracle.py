@@ -7,7 +7,7 @@ and MF 6.1 (MagicFormula61_Parameters.tir, inflation pressure = the file's INFLP
 import numpy as np
 import pytest
 
-from tire_model import magic_formula as mf, parameters, relaxation
+from tire_model import magic_formula as mf, tire_properties, relaxation
 
 from .conftest import load_oracle, shared_path
 
@@ -23,7 +23,7 @@ INTERMEDIATES = [("t", "t", 1e-12), ("mzr", "Mzr", 1e-9), ("kya", "Kya", 1e-6),
 def oracle(request):
     name, _ = GRIDS[request.param]
     d = load_oracle(f"{name}_useMode111.csv.gz")
-    p = parameters.load(shared_path("tir", f"{name}.tir"))
+    p = tire_properties.load(shared_path("tir", f"{name}.tir"))
     c = mf.Coefficients(p, use_mode=4)  # useMode 111: combined force/moment
     res = mf.evaluate_array(c, d["in_Fz_N"], d["in_kappa"], d["in_alpha_rad"],
                             d["in_gamma_rad"], d["in_Vx_mps"])
@@ -74,7 +74,7 @@ def test_mf61_relaxation_lengths_from_carcass_stiffness():
     """MF 6.x files have no PTX/PTY: sigma = slip stiffness / carcass stiffness (report eq.
     28-29) with the file's LONGITUDINAL/LATERAL_STIFFNESS and PCFX/PCFY terms."""
     d = load_oracle("MagicFormula61_Parameters_useMode111.csv.gz")[::211]
-    c = mf.Coefficients(parameters.load(shared_path("tir", "MagicFormula61_Parameters.tir")))
+    c = mf.Coefficients(tire_properties.load(shared_path("tir", "MagicFormula61_Parameters.tir")))
     for row in d:
         cfx, cfy = relaxation.carcass_stiffness(c, row["in_Fz_N"])
         assert cfx == pytest.approx(row["Cx"], rel=1e-12)

@@ -1,14 +1,14 @@
 """Relaxation lengths against the report (section 4.1) with pac2002_235_60R16.tir."""
 import pytest
 
-from tire_model import magic_formula as mf, parameters, relaxation
+from tire_model import magic_formula as mf, tire_properties, relaxation
 
 from .conftest import shared_path
 
 
 @pytest.fixture(scope="module")
 def report_tyre():
-    return mf.Coefficients(parameters.load(shared_path("tir", "pac2002_235_60R16.tir")))
+    return mf.Coefficients(tire_properties.load(shared_path("tir", "pac2002_235_60R16.tir")))
 
 
 def test_pac2002_form_eq26_27(report_tyre):

@@ -5,12 +5,12 @@ import re
 
 import pytest
 
-from tire_model import parameters
+from tire_model import tire_properties
 from tire_model.tir_reader import TirError, parse_text, read_tir
 
 from .conftest import shared_path
 
-DEFAULT = parameters.shipped_file("default_car.tir")
+DEFAULT = tire_properties.shipped_file("default_car.tir")
 SUPPORTED = {"pac2002_235_60R16.tir", "pactest.tir", "MagicFormula52_Parameters.tir",
              "HMMWV_Pac02Tire.tir", "Sedan_Pac02Tire.tir", "MagicFormula61_Parameters.tir",
              "MagicFormula62_Parameters.tir"}
@@ -29,30 +29,30 @@ def test_every_shared_file_loads_or_is_refused_by_name():
     for f in files:
         name = os.path.basename(f)
         if name in SUPPORTED:
-            p = parameters.load(f)
+            p = tire_properties.load(f)
             assert p.format in ("PAC2002", "MF5.2", "MF6.1", "MF6.2")
             assert p.UNLOADED_RADIUS > 0
         else:
             with pytest.raises(TirError, match=REFUSED[name]) as exc:
-                parameters.load(f)
+                tire_properties.load(f)
             assert f in str(exc.value)
 
 
 def test_blank_line_copy_equals_plain_copy():
-    a = parameters.load(shared_path("tir", "pac2002_235_60R16.tir"))
-    b = parameters.load(shared_path("tir", "pactest.tir"))
+    a = tire_properties.load(shared_path("tir", "pac2002_235_60R16.tir"))
+    b = tire_properties.load(shared_path("tir", "pactest.tir"))
     assert a.values == b.values
 
 
 def test_crlf_and_tables():
-    p = parameters.load(shared_path("tir", "HMMWV_Pac02Tire.tir"))   # CRLF file
+    p = tire_properties.load(shared_path("tir", "HMMWV_Pac02Tire.tir"))   # CRLF file
     assert p.tyreside == "LEFT" and p.use_mode.code == 4
     tir = read_tir(DEFAULT)
     assert tir.entries["PCX1"].value == 1.65
 
 
 def test_unknown_keys_are_kept_and_reported():
-    p = parameters.load(shared_path("tir", "HMMWV_Pac02Tire.tir"))
+    p = tire_properties.load(shared_path("tir", "HMMWV_Pac02Tire.tir"))
     assert "PPX1" in p.unused
     assert any("PPX1" in w for w in p.warnings)
 
@@ -68,16 +68,16 @@ def test_syntax_features():
 
 
 def test_use_mode_decoding():
-    m = parameters.UseMode.decode(-12)
+    m = tire_properties.UseMode.decode(-12)
     assert (m.forces, m.combined, m.transient, m.mirrored) == (2, False, True, True)
     assert m.fy and not m.fx
-    m = parameters.UseMode.decode(14)
+    m = tire_properties.UseMode.decode(14)
     assert m.combined and m.transient and not m.mirrored
-    m = parameters.UseMode.decode(124)            # MF-Tyre 6: smooth road, non-linear, combined
+    m = tire_properties.UseMode.decode(124)            # MF-Tyre 6: smooth road, non-linear, combined
     assert m.combined and m.transient and m.nonlinear and m.contact == 1 and not m.turn_slip
-    assert parameters.UseMode.decode(5).turn_slip
+    assert tire_properties.UseMode.decode(5).turn_slip
     with pytest.raises(TirError, match="USE_MODE 7"):
-        parameters.UseMode.decode(7)
+        tire_properties.UseMode.decode(7)
 
 
 def test_non_si_units_refused(tmp_path):
@@ -86,7 +86,7 @@ def test_non_si_units_refused(tmp_path):
     f = tmp_path / "mm.tir"
     f.write_text(text)
     with pytest.raises(TirError, match=r"mm.tir:\d+: key LENGTH: unit 'mm' is not SI"):
-        parameters.load(f)
+        tire_properties.load(f)
 
 
 # --- mutations: each must give one TirError naming the file and a line or key ---------------
@@ -137,7 +137,7 @@ def test_mutation_gives_clear_error(tmp_path, kind):
     f = tmp_path / f"{kind}.tir"
     f.write_bytes(_mutate(kind, open(DEFAULT).read()))
     with pytest.raises(TirError) as exc:
-        parameters.load(f)
+        tire_properties.load(f)
     msg = str(exc.value)
     assert msg.startswith(str(f)), msg
     assert re.search(MUTATIONS[kind], msg), msg
@@ -147,4 +147,4 @@ def test_mutation_gives_clear_error(tmp_path, kind):
 
 def test_missing_file():
     with pytest.raises(TirError, match="no-such.tir: cannot open"):
-        parameters.load("no-such.tir")
+        tire_properties.load("no-such.tir")

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from tire_model import kinematics as K, magic_formula as mf, parameters, rig
+from tire_model import kinematics as K, magic_formula as mf, tire_properties, maneuvers
 from tire_model.transient import AIRBORNE, Tire, exact_step
 
 from .conftest import shared_path
@@ -14,7 +14,7 @@ DEG = math.pi / 180.0
 
 @pytest.fixture(scope="module")
 def report_params():
-    return parameters.load(shared_path("tir", "pac2002_235_60R16.tir"))
+    return tire_properties.load(shared_path("tir", "pac2002_235_60R16.tir"))
 
 
 def _settle(tire, cs, dt=0.01, steps=3000):
@@ -74,7 +74,7 @@ def test_exact_step_matches_closed_form():
 
 
 def test_standstill_with_noise_stays_bounded(report_params):
-    d = rig.run("standstill", report_params, dt=0.001, fz=8000.0)
+    d = maneuvers.run("standstill", report_params, dt=0.001, fz=8000.0)
     f = np.hypot(d["fx"], d["fy"])
     mu_fz = 1.2 * 8000.0
     assert np.all(np.isfinite(f)) and np.all(np.isfinite(d["mz"]))
@@ -87,7 +87,7 @@ def test_standstill_with_noise_stays_bounded(report_params):
 
 @pytest.mark.parametrize("maneuver", ["braking", "reversing"])
 def test_no_force_jumps_through_standstill(report_params, maneuver):
-    d = rig.run(maneuver, report_params, dt=0.001, fz=8000.0)
+    d = maneuvers.run(maneuver, report_params, dt=0.001, fz=8000.0)
     mu_fz = 1.2 * 8000.0
     for ch in ("fx", "fy"):
         jumps = np.abs(np.diff(d[ch]))
@@ -98,9 +98,9 @@ def test_no_force_jumps_through_standstill(report_params, maneuver):
 
 @pytest.mark.parametrize("maneuver", ["lateral", "combined"])
 def test_report_maneuvers_converge_in_dt(report_params, maneuver):
-    ref = rig.run(maneuver, report_params, dt=1e-4)
+    ref = maneuvers.run(maneuver, report_params, dt=1e-4)
     for dt in (0.01, 0.001):
-        d = rig.run(maneuver, report_params, dt=dt)
+        d = maneuvers.run(maneuver, report_params, dt=dt)
         k = int(round(dt / 1e-4))
         for ch in ("fx", "fy", "mz"):
             r = ref[ch][::k]
@@ -110,8 +110,8 @@ def test_report_maneuvers_converge_in_dt(report_params, maneuver):
 
 def test_pure_lateral_shows_lag_loop(report_params):
     """Report figure 3: with transient slips Fy(alpha) is a loop, with kinematic slips not."""
-    tr = rig.run("lateral", report_params, dt=0.01, model="transient")
-    ss = rig.run("lateral", report_params, dt=0.01, model="steady")
+    tr = maneuvers.run("lateral", report_params, dt=0.01, model="transient")
+    ss = maneuvers.run("lateral", report_params, dt=0.01, model="steady")
     def loop_area(d):   # over the whole period: alpha goes 0 -> 15 -> -15 -> 0 deg
         a, f = d["alpha"], d["fy"]
         return abs(np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(a)))

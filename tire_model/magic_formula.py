@@ -31,7 +31,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .parameters import TireParameters
+from .tire_properties import TireParameters
 
 # Bits of MFResult.flags.
 FZ_ABOVE_MAX, FZ_BELOW_MIN, KAPPA_LIMITED, ALPHA_LIMITED, GAMMA_LIMITED, LOW_SPEED = (
@@ -77,7 +77,7 @@ class Coefficients:
     """
 
     def __init__(self, params: TireParameters, side: int = 1, use_mode: int | None = None):
-        from .parameters import UseMode
+        from .tire_properties import UseMode
         self.__dict__.update(params.values)
         mode = params.use_mode if use_mode is None else UseMode.decode(use_mode)
         self.params = params

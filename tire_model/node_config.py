@@ -2,12 +2,12 @@
 
 ``tire_node`` declares these parameters with rclpy descriptors; ``tire-bag replay`` reads the
 same YAML file (the ``ros__parameters`` of ``/**`` or of ``tire_node``) and builds the same
-:class:`~tire_model.service.TireService`, so the two cannot drift apart.
+:class:`~tire_model.tire_grid.TireGrid`, so the two cannot drift apart.
 """
 from __future__ import annotations
 
-from . import parameters
-from .service import TireService
+from . import tire_properties
+from .tire_grid import TireGrid
 from .transient import Tire
 
 DEFAULT_WHEELS = ["front_left", "front_right", "rear_left", "rear_right"]
@@ -112,7 +112,7 @@ def wheel_config(wheel: str, values: dict) -> dict:
             "pressure": float(pressure) or None}
 
 
-def make_tire(cfg: dict, wheel: str, params: parameters.TireParameters) -> Tire:
+def make_tire(cfg: dict, wheel: str, params: tire_properties.TireParameters) -> Tire:
     """The Tire of ``wheel`` as the node builds it."""
     try:
         return Tire(params, model=cfg["model"], relaxation_form=cfg["relaxation"],
@@ -124,16 +124,16 @@ def make_tire(cfg: dict, wheel: str, params: parameters.TireParameters) -> Tire:
         raise ConfigError(f"wheel {wheel}: {exc}") from None
 
 
-def load_tires(cfg: dict, warn=None) -> dict[str, parameters.TireParameters]:
+def load_tires(cfg: dict, warn=None) -> dict[str, tire_properties.TireParameters]:
     """The parameter files of every wheel (TirError names a broken one)."""
     out = {}
     for w, wc in cfg["wheel_cfg"].items():
-        out[w] = parameters.load(parameters.resolve(wc["tir"]))
+        out[w] = tire_properties.load(tire_properties.resolve(wc["tir"]))
         for message in out[w].warnings if warn else ():
             warn(message)
     return out
 
 
-def build_service(cfg: dict, tir: dict[str, parameters.TireParameters]) -> TireService:
+def build_grid(cfg: dict, tir: dict[str, tire_properties.TireParameters]) -> TireGrid:
     tires = {w: make_tire(cfg, w, tir[w]) for w in cfg["wheel_cfg"]}
-    return TireService(tires, cfg["substep_s"], cfg["input_timeout_s"], cfg["max_catchup_s"])
+    return TireGrid(tires, cfg["substep_s"], cfg["input_timeout_s"], cfg["max_catchup_s"])

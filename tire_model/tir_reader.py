@@ -4,7 +4,7 @@ The file is a sequence of ``[SECTION]`` headers, ``KEY = value`` lines and table
 numbers under a ``{col col}`` header, e.g. ``[SHAPE]``, ``[DEFLECTION_LOAD_CURVE]``).
 ``$`` starts a comment anywhere outside a quoted string, ``!`` starts a comment at the
 start of a line. This module only turns text into :class:`TirFile`: it knows nothing of
-the Magic Formula; :mod:`tire_model.parameters` decides what the keys mean.
+the Magic Formula; :mod:`tire_model.tire_properties` decides what the keys mean.
 
 Every error is a :class:`TirError` that names the file and, where there is one, the line
 and the key: a broken file is never half-read silently.

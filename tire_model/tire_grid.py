@@ -1,6 +1,6 @@
 """A set of tyres served on a fixed model-time grid: what the node runs, without ROS.
 
-:class:`TireService` owns one :class:`~tire_model.transient.Tire` per wheel, buffers the
+:class:`TireGrid` owns one :class:`~tire_model.transient.Tire` per wheel, buffers the
 inputs each wheel receives (stamped in nanoseconds), and advances all tyres to a given
 time in fixed substeps. The ROS node calls it from its timer; ``tire-bag replay`` calls it
 with message stamps and reproduces the node bit for bit.
@@ -64,7 +64,7 @@ class WheelChannel:
     late: int = 0                          # samples that arrived after their substep ran
 
 
-class TireService:
+class TireGrid:
     """Tyres of named wheels advanced together on a fixed substep grid."""
 
     MAX_SAMPLES = 256

@@ -40,7 +40,7 @@ from dataclasses import dataclass, fields
 
 from . import frames, magic_formula as mf, relaxation, vertical
 from .kinematics import ContactState, kinematic_slips, spin_slip_rate_term
-from .parameters import TireParameters
+from .tire_properties import TireParameters
 
 K_VLOW = 770.0          # N s/m, low-speed damping at standstill (report eq. 23: 2 x 385)
 

@@ -17,8 +17,8 @@ import sys
 
 import numpy as np
 
-from . import frames, magic_formula as mf, parameters
-from .tir_reader import TirError
+from .. import frames, magic_formula as mf, tire_properties
+from ..tir_reader import TirError
 
 INPUTS = ("fz", "kappa", "alpha", "gamma", "vx")
 OPTIONAL = ("omega", "pressure", "phit")
@@ -78,7 +78,7 @@ def read_inputs(path: str) -> dict[str, np.ndarray]:
 
 def run(tir: str, input_csv: str, output_csv: str, use_mode: int | None = None,
         side: str | None = None) -> int:
-    params = parameters.load(parameters.resolve(tir))
+    params = tire_properties.load(tire_properties.resolve(tir))
     for w in params.warnings:
         print(f"tire-eval: warning: {w}", file=sys.stderr)
     sign = frames.tire_side_sign(params, side, use_mode)

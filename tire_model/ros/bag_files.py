@@ -1,7 +1,7 @@
 """rosbag2 bags without ROS: offline replay through the core, comparison, format check.
 
 Built on the ``rosbags`` library, which writes version-9 rosbag2 bags (mcap or sqlite3) with
-the Jazzy type hashes. ``replay`` runs :class:`~tire_model.service.TireService` over the
+the Jazzy type hashes. ``replay`` runs :class:`~tire_model.tire_grid.TireGrid` over the
 wheel states of a bag exactly as ``tire_node`` does (message stamps, the node's rate and
 substeps) and writes the topics the node would publish, with the same values.
 """
@@ -16,8 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import cdr, config
-from .service import SLIP_FIELDS, sample_from_wheel_state, slip_values, wheel_frame_wrench
+from .. import node_config
+from . import cdr
+from ..tire_grid import SLIP_FIELDS, sample_from_wheel_state, slip_values, wheel_frame_wrench
 
 STATE, LOAD = "wheels/{}/state", "wheels/{}/load"
 OUTPUTS = {"wrench": "geometry_msgs/msg/WrenchStamped",
@@ -67,8 +68,8 @@ def replay(in_bag: str, cfg: dict, out_bag: str, storage: str = "mcap",
     Returns counts and timings.
     """
     ts = typestore()
-    tir = config.load_tires(cfg)
-    service = config.build_service(cfg, tir)
+    tir = node_config.load_tires(cfg)
+    service = node_config.build_grid(cfg, tir)
     reader = _reader(in_bag)
     wheels = list(cfg["wheel_cfg"])
     topic_of = {}     # topic -> (wheel, 'state' or 'load', namespace prefix ending in '/')
@@ -416,8 +417,8 @@ def write_maneuver_inputs(path: str, maneuvers: dict, params, rate_hz: float = 1
     that the vertical deflection carries ``fz`` on ``params`` (a TireParameters); stamps
     start at ``t0_ns`` and step by 1 / rate_hz. Returns the number of messages.
     """
-    from . import magic_formula as mf
-    from .kinematics import upright_wheel_state
+    from .. import magic_formula as mf
+    from ..kinematics import upright_wheel_state
     ts = typestore()
     re = mf.effective_rolling_radius(mf.Coefficients(params), fz, 0.0)
     height = params.UNLOADED_RADIUS - fz / params.VERTICAL_STIFFNESS

@@ -40,19 +40,20 @@ def main(argv: list[str] | None = None) -> int:
     from nav_msgs.msg import Odometry
     from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-    from . import cdr, magic_formula as mf, parameters
-    from .kinematics import upright_wheel_state
-    from .rig import report_alpha
+    from .. import magic_formula as mf, tire_properties
+    from . import cdr
+    from ..kinematics import upright_wheel_state
+    from ..maneuvers import report_alpha
 
-    params = parameters.load(parameters.shipped_file("default_car.tir"))
+    params = tire_properties.load(tire_properties.shipped_file("default_car.tir"))
     coeffs = mf.Coefficients(params)
     re = mf.effective_rolling_radius(coeffs, args.fz, 0.0)
     height = params.UNLOADED_RADIUS - args.fz / params.VERTICAL_STIFFNESS
     wheels = {"front_left": (1.3, 0.8), "front_right": (1.3, -0.8),
               "rear_left": (-1.3, 0.8), "rear_right": (-1.3, -0.8)}
     os.makedirs(args.out, exist_ok=True)
-    config = parameters.shipped_file("car4.yaml")
-    node_proc = subprocess.Popen([sys.executable, "-m", "tire_model.node", "--ros-args",
+    config = tire_properties.shipped_file("car4.yaml")
+    node_proc = subprocess.Popen([sys.executable, "-m", "tire_model.ros.node", "--ros-args",
                                   "--params-file", config])
     rclpy.init()
     rig = rclpy.create_node("tire_demo_rig")
@@ -140,7 +141,7 @@ def _plot(csv_path, png_path, coeffs, fz):
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from . import magic_formula as mf
+    from .. import magic_formula as mf
     data = np.genfromtxt(csv_path, delimiter=",", names=True, dtype=None, encoding="utf-8")
     fl = data[data["wheel"] == "front_left"]
     a = np.linspace(-15, 15, 121) * DEG

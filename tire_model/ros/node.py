@@ -1,6 +1,6 @@
 """``tire_node``: serve Magic Formula tyre wrenches for N wheels on a fixed-rate timer.
 
-A thin rclpy adapter around :class:`tire_model.service.TireService`: it converts messages,
+A thin rclpy adapter around :class:`tire_model.tire_grid.TireGrid`: it converts messages,
 owns the timer and publishes. Topics, frames, parameters and QoS: README "ROS 2 node".
 """
 from __future__ import annotations
@@ -22,14 +22,15 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Float64MultiArray
 
-from . import cdr, config
-from .config import ConfigError
-from .service import SLIP_FIELDS, sample_from_wheel_state, slip_values, wheel_frame_wrench
-from .tir_reader import TirError
-from .transient import TIRE_FLAGS
+from .. import node_config
+from . import cdr
+from ..node_config import ConfigError
+from ..tire_grid import SLIP_FIELDS, sample_from_wheel_state, slip_values, wheel_frame_wrench
+from ..tir_reader import TirError
+from ..transient import TIRE_FLAGS
 
 SLIP_LABEL = ",".join(SLIP_FIELDS)
-RUNTIME = {name for name, (*_, runtime) in config.GLOBAL.items() if runtime}
+RUNTIME = {name for name, (*_, runtime) in node_config.GLOBAL.items() if runtime}
 
 
 def _flag_names(bits: int) -> str:
@@ -51,7 +52,7 @@ class TireNode(Node):
             self.wheel_cfg[w] = self._declare_wheel(w)
         # parameter values cached: get_parameter is too slow for per-message use
         self._params = {name: self.get_parameter(name).value for name in self._declared}
-        self.service = self._build_service()
+        self.service = self._build_grid()
         self.stats = {w: {"received": 0, "rejected": 0, "reason": "", "limited": 0}
                       for w in self.wheel_names}
         self.late_ticks = 0
@@ -90,7 +91,7 @@ class TireNode(Node):
     # --- parameters ----------------------------------------------------------------------
     def _declare(self):
         self._declared = []
-        for name, (default, desc, rule, runtime) in config.GLOBAL.items():
+        for name, (default, desc, rule, runtime) in node_config.GLOBAL.items():
             kind = {float: ParameterType.PARAMETER_DOUBLE, str: ParameterType.PARAMETER_STRING,
                     list: ParameterType.PARAMETER_STRING_ARRAY,
                     bool: ParameterType.PARAMETER_BOOL}[type(default)]
@@ -105,22 +106,22 @@ class TireNode(Node):
             except Exception as exc:   # rclpy raises several types; all mean a bad value
                 raise ConfigError(f"parameter '{name}': {exc}") from None
             if choices:
-                config.check(name, self.get_parameter(name).value)
+                node_config.check(name, self.get_parameter(name).value)
             self._declared.append(name)
 
     def _declare_wheel(self, w: str) -> dict:
         values = {}
-        for key, default in config.wheel_defaults(w).items():
+        for key, default in node_config.wheel_defaults(w).items():
             name = f"{w}.{key}"
             kind = (ParameterType.PARAMETER_DOUBLE if isinstance(default, float)
                     else ParameterType.PARAMETER_STRING)
             try:
                 self.declare_parameter(name, default, ParameterDescriptor(
-                    description=config.PER_WHEEL[key][1], type=kind, read_only=True))
+                    description=node_config.PER_WHEEL[key][1], type=kind, read_only=True))
             except Exception as exc:   # rclpy raises several types; all mean a bad value
                 raise ConfigError(f"parameter '{name}': {exc}") from None
             values[key] = self.get_parameter(name).value
-        return config.wheel_config(w, values)
+        return node_config.wheel_config(w, values)
 
     def _p(self, name):
         return self._params[name]
@@ -128,9 +129,9 @@ class TireNode(Node):
     def _cfg(self) -> dict:
         return {**self._params, "wheel_cfg": self.wheel_cfg}
 
-    def _build_service(self):
-        self.tir = config.load_tires(self._cfg(), warn=self.get_logger().warning)
-        return config.build_service(self._cfg(), self.tir)
+    def _build_grid(self):
+        self.tir = node_config.load_tires(self._cfg(), warn=self.get_logger().warning)
+        return node_config.build_grid(self._cfg(), self.tir)
 
     def _on_set_parameters(self, params) -> SetParametersResult:
         new = {}
@@ -138,7 +139,7 @@ class TireNode(Node):
             if p.name not in RUNTIME:
                 continue
             try:               # the same validation as at start-up and in tire-bag replay
-                config.check(p.name, p.value)
+                node_config.check(p.name, p.value)
             except ConfigError as exc:
                 return SetParametersResult(successful=False, reason=str(exc))
             new[p.name] = p.value
@@ -148,7 +149,7 @@ class TireNode(Node):
         self._params.update(new)
         try:
             if {"model", "friction_scale"} & set(new):
-                tires = {w: config.make_tire(self._cfg(), w, self.tir[w])
+                tires = {w: node_config.make_tire(self._cfg(), w, self.tir[w])
                          for w in self.wheel_names}
                 for w, t in tires.items():     # new tyres, undeflected; inputs are kept
                     self.service.wheels[w].tire = t
@@ -235,7 +236,7 @@ class TireNode(Node):
                 self._publish(w, ch, stamp)
 
     def _publish(self, w: str, ch, stamp_ns: int) -> None:
-        """The three outputs of a wheel, serialized by tire_model.cdr (as tire-bag replay
+        """The three outputs of a wheel, serialized by tire_model.ros.cdr (as tire-bag replay
         writes them) and published raw: building message objects costs more than sending."""
         o = ch.output
         if o.flags & 31:

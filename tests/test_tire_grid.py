@@ -1,8 +1,7 @@
-"""TireService timing rules: fixed substep grid, inputs by stamp, clock jumps (no ROS)."""
+"""TireGrid timing rules: fixed substep grid, inputs by stamp, clock jumps (no ROS)."""
 import pytest
 
-from tire_model import parameters
-from tire_model.service import TireService, sample_from_wheel_state
+from tire_model.tire_grid import TireGrid, sample_from_wheel_state
 from tire_model.transient import Tire
 
 MS = 1_000_000
@@ -10,7 +9,7 @@ MS = 1_000_000
 
 @pytest.fixture
 def service(default_params):
-    return TireService({"w": Tire(default_params)}, substep_s=0.001, max_catchup_s=1.0)
+    return TireGrid({"w": Tire(default_params)}, substep_s=0.001, max_catchup_s=1.0)
 
 
 def sample(t_ns, vy=0.0):
@@ -29,7 +28,7 @@ def test_late_ticks_lose_no_model_time(service):
 def test_same_inputs_any_tick_pattern_same_result(default_params):
     outs = []
     for ticks in ([10 * k for k in range(1, 31)], [7, 45, 46, 200, 300]):
-        svc = TireService({"w": Tire(default_params)}, 0.001)
+        svc = TireGrid({"w": Tire(default_params)}, 0.001)
         for k in range(31):
             svc.add_sample("w", sample(k * 10 * MS, vy=0.1 * (k % 3)))
         svc.advance_to(0)
@@ -73,11 +72,10 @@ def test_bad_samples_refused():
         sample_from_wheel_state(0, (0, 0, float("nan")), (0, 0, 0, 1), (1, 0, 0), (0, 0, 0), .3)
     with pytest.raises(ValueError, match="norm"):
         sample_from_wheel_state(0, (0, 0, 0.3), (0, 0, 0, 2), (1, 0, 0), (0, 0, 0), 0.3)
-    assert parameters  # the shipped file is what the fixture loads
 
 
 def test_ready_time_waits_for_every_active_wheel(default_params):
-    svc = TireService({"a": Tire(default_params), "b": Tire(default_params)}, 0.001)
+    svc = TireGrid({"a": Tire(default_params), "b": Tire(default_params)}, 0.001)
     svc.add_sample("a", sample(0))
     svc.add_sample("b", sample(0))
     svc.advance_to(0)
