@@ -40,7 +40,7 @@ def test_golden_bag_regression(replayed, capsys):
     assert "800 matched, 0 only in A, 0 only in B" in out
 
 
-def test_golden_bag_detects_a_changed_coefficient(tmp_path, cfg):
+def test_golden_bag_detects_a_changed_coefficient(tmp_path, cfg, capsys):
     tir = tmp_path / "changed.tir"
     tir.write_text(open(tire_properties.shipped_file("default_car.tir")).read().replace(
         "PKY1                     = -17.0", "PKY1                     = -16.8"))
@@ -52,7 +52,11 @@ def test_golden_bag_detects_a_changed_coefficient(tmp_path, cfg):
     assert comp.regression()
     fy = comp.fields[("/wheels/front_left/contact_wrench", "wrench.force.y")]
     assert fy.max_abs > 10.0                       # tens of newtons of lateral force
-    assert bag.main(["compare", GOLDEN, out, "--topics", *OUTPUT_TOPICS]) == 1
+    capsys.readouterr()
+    assert bag.main(["compare", GOLDEN, out, "--quiet"]) == 1     # inputs not compared
+    verdict = capsys.readouterr().out.splitlines()[-1]
+    assert verdict.startswith("tire-bag compare: REGRESSION in ")
+    assert "/wheels/front_left/contact_wrench wrench.force.y" in verdict
 
 
 def test_replay_is_deterministic(tmp_path, cfg, replayed):
@@ -80,17 +84,45 @@ def test_format_check_finds_problems(tmp_path):
     problems = bag_files.check(str(broken))
     assert any("version 5" in p for p in problems)
     assert any("type_description_hash" in p for p in problems)
-    assert bag.main(["check", str(broken)]) == 1
+    assert bag.main(["check", str(broken), "--quiet"]) == 2
 
 
 def test_bad_bag_and_config(tmp_path, capsys):
     assert bag.main(["replay", str(tmp_path / "nope"), "--out", str(tmp_path / "o")]) == 2
-    assert "cannot open" in capsys.readouterr().err
+    assert "nope: no such bag folder" in capsys.readouterr().err
     cfgfile = tmp_path / "c.yaml"
     cfgfile.write_text("/**:\n  ros__parameters:\n    rate_hz: 500\n")
     assert bag.main(["replay", GOLDEN, "--config", str(cfgfile), "--out",
                      str(tmp_path / "o2")]) == 2
     assert "rate_hz" in capsys.readouterr().err
+
+
+def test_readme_sequence_gives_no_false_alarm(replayed, capsys):
+    """record -> replay -> compare: the recording holds inputs and outputs, the replay only
+    outputs. compare compares the topics both hold, says which, and exits 0."""
+    assert bag.main(["compare", GOLDEN, replayed, "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert f"compared 6 topics: {', '.join(sorted(OUTPUT_TOPICS))}" in out
+    assert f"not compared, only in A: {', '.join(sorted(INPUT_TOPICS))}" in out
+    assert "tire-bag compare: OK, 4800 messages on 6 topics" in out
+
+
+def test_compare_names_a_missing_output_topic(tmp_path, cfg, capsys):
+    """A replay that lost a wheel's output topic is a regression, named as such."""
+    one = {**cfg, "wheel_cfg": {"front_left": cfg["wheel_cfg"]["front_left"]}}
+    out = str(tmp_path / "fl")
+    bag_files.replay(GOLDEN, one, out, progress=False)
+    assert bag.main(["compare", GOLDEN, out, "--quiet"]) == 1
+    text = capsys.readouterr().out
+    assert "/wheels/front_right/wrench: MISSING from B" in text
+    assert "/wheels/front_right/slip (missing topic)" in text
+
+
+def test_info_like_ros2_bag_info(capsys):
+    assert bag.main(["info", GOLDEN]) == 0
+    out = capsys.readouterr().out
+    assert "Storage id:        mcap" in out and "Messages:          6402" in out
+    assert "Topic: /wheels/front_left/state" in out and "Count: 801" in out
 
 
 def test_config_yaml_matches_node_defaults(cfg):

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import sys
 import time
 from dataclasses import dataclass, field
@@ -17,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import node_config
-from . import cdr
+from . import bag_storage, cdr
 from ..tire_grid import SLIP_FIELDS, sample_from_wheel_state, slip_values, wheel_frame_wrench
 
 STATE, LOAD = "wheels/{}/state", "wheels/{}/load"
@@ -26,13 +27,7 @@ OUTPUTS = {"wrench": "geometry_msgs/msg/WrenchStamped",
            "slip": "std_msgs/msg/Float64MultiArray"}
 
 
-class BagError(ValueError):
-    """A bag cannot be used: the message says which and why."""
-
-
-def typestore():
-    from rosbags.typesys import Stores, get_typestore
-    return get_typestore(Stores.ROS2_JAZZY)
+from .bag_storage import BagError, typestore  # noqa: F401  (part of this module's API)
 
 
 def _stamp_ns(header) -> int:
@@ -40,13 +35,8 @@ def _stamp_ns(header) -> int:
 
 
 def _reader(path):
-    from rosbags.rosbag2 import Reader
-    try:
-        reader = Reader(Path(path))
-        reader.open()
-    except Exception as exc:   # rosbags raises its own error types for broken bags
-        raise BagError(f"{path}: cannot open as a rosbag2 bag: {exc}") from None
-    return reader
+    """An open reader (bag_storage.Reader: checked metadata, errors that name the bag)."""
+    return bag_storage.Reader(path)
 
 
 def _progress(label: str, done: int, total: int, shown: list) -> None:
@@ -185,18 +175,9 @@ def replay(in_bag: str, cfg: dict, out_bag: str, storage: str = "mcap",
             "wheels": sorted(prefix_of)}
 
 
-def _writer(path, storage):
-    from rosbags.rosbag2 import StoragePlugin, Writer
-    from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
-    if storage not in ("mcap", "sqlite3"):
-        raise BagError(f"storage {storage!r}: 'mcap' or 'sqlite3'")
-    if os.path.exists(path):
-        raise BagError(f"{path} exists: rosbag2 writes a new folder")
-    w = Writer(Path(path), version=9, storage_plugin=StoragePlugin.MCAP if storage == "mcap"
-               else StoragePlugin.SQLITE3)
-    if storage == "mcap":   # zstd chunks inside the mcap file: what `ros2 bag` reads natively
-        w.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
-    return w
+def _writer(path, storage, live: bool = False):
+    """A new bag (see bag_storage.writer: chunk CRCs, bounded flushes, ros_distro)."""
+    return bag_storage.writer(path, storage, live)
 
 
 # --- compare ---------------------------------------------------------------------------------
@@ -240,17 +221,52 @@ def _key(msg, logtime: int) -> int:
     return logtime
 
 
-def read_topics(path: str, topics: list[str] | None = None) -> dict:
+def read_topics(path: str, topics: list[str] | None = None, progress: bool = False) -> dict:
     """{topic: {stamp: (numeric leaves, text leaves)}} for the chosen topics."""
     ts = typestore()
-    reader = _reader(path)
-    conns = [c for c in reader.connections if topics is None or c.topic in topics]
-    out: dict = {c.topic: {} for c in conns}
-    for conn, logtime, raw in reader.messages(connections=conns):
-        msg = ts.deserialize_cdr(raw, conn.msgtype)
-        out[conn.topic][_key(msg, logtime)] = _leaves(msg)
-    reader.close()
+    with _reader(path) as reader:
+        conns = [c for c in reader.connections if topics is None or c.topic in topics]
+        out: dict = {c.topic: {} for c in conns}
+        total, shown = sum(c.msgcount for c in conns), [-5]
+        for i, (conn, logtime, raw) in enumerate(reader.messages(connections=conns)):
+            msg = bag_storage.decode(ts, path, conn, raw, i, logtime)
+            out[conn.topic][_key(msg, logtime)] = _leaves(msg)
+            if progress and total > 20000:
+                _progress(f"tire-bag: reading {os.path.basename(path)}", i + 1, total, shown)
     return out
+
+
+def topic_names(path: str) -> dict:
+    """{topic: message type} of a bag (its metadata checked)."""
+    with _reader(path) as reader:
+        return {c.topic: c.msgtype for c in reader.connections}
+
+
+OUTPUT_TOPIC = re.compile(r"(^|/)wheels/[^/]+/(wrench|contact_wrench|slip)$")
+
+
+def topics_to_compare(a_path: str, b_path: str, topics: list[str] | None):
+    """(compared, only in A, only in B, expected but missing).
+
+    With ``topics``: those, each expected in both bags. Without: the topics both bags hold.
+    A topic in one bag only is not compared (the inputs of a recording are not in a replay
+    made without --with-inputs), except a node output topic (``.../wheels/<w>/wrench``,
+    ``contact_wrench``, ``slip``) when the other bag holds node outputs too: replay and node
+    write every wheel's outputs, so a missing one is a regression.
+    """
+    A, B = topic_names(a_path), topic_names(b_path)
+    if topics:
+        missing = [t for t in topics if t not in A or t not in B]
+        return [t for t in topics if t in A and t in B], [], [], missing
+    common = sorted(set(A) & set(B))
+    only_a, only_b = sorted(set(A) - set(B)), sorted(set(B) - set(A))
+
+    def outputs(names):
+        return [t for t in names if OUTPUT_TOPIC.search(t)]
+    missing = []
+    if outputs(A) and outputs(B):
+        missing = outputs(only_a) + outputs(only_b)
+    return common, only_a, only_b, missing
 
 
 @dataclass
@@ -275,19 +291,32 @@ class Comparison:
     matched: dict = field(default_factory=dict)
     a: dict = field(default_factory=dict)          # the decoded messages compared (read_topics)
     b: dict = field(default_factory=dict)
+    compared: list = field(default_factory=list)   # the topics compared
+    only_a: list = field(default_factory=list)     # in A only, not compared
+    only_b: list = field(default_factory=list)
+    missing_topics: list = field(default_factory=list)   # expected in both, absent in one
 
     def regression(self, allow_missing: bool = False) -> bool:
         if any(d.violations for d in self.fields.values()) or any(self.text.values()):
+            return True
+        if self.missing_topics:
             return True
         return not allow_missing and (any(self.missing.values()) or any(self.extra.values()))
 
 
 def compare(a_path: str, b_path: str, topics: list[str] | None = None, atol: float = 1e-9,
-            rtol: float = 1e-9, skip=("header.stamp.sec", "header.stamp.nanosec")) -> Comparison:
-    """Match the messages of each topic by stamp; per field the max and RMS difference."""
-    A, B = read_topics(a_path, topics), read_topics(b_path, topics)
-    res = Comparison(a=A, b=B)
-    for topic in sorted(set(A) | set(B)):
+            rtol: float = 1e-9, skip=("header.stamp.sec", "header.stamp.nanosec"),
+            progress: bool = False) -> Comparison:
+    """Match the messages of each compared topic (:func:`topics_to_compare`) by stamp; per
+    field the max and RMS difference."""
+    compared, only_a, only_b, missing_topics = topics_to_compare(a_path, b_path, topics)
+    if not compared and not missing_topics:
+        raise BagError(f"{a_path} and {b_path} have no topic in common: nothing to compare")
+    A = read_topics(a_path, compared, progress)
+    B = read_topics(b_path, compared, progress)
+    res = Comparison(a=A, b=B, compared=compared, only_a=only_a, only_b=only_b,
+                     missing_topics=missing_topics)
+    for topic in compared:
         a, b = A.get(topic, {}), B.get(topic, {})
         res.missing[topic] = sorted(set(a) - set(b))
         res.extra[topic] = sorted(set(b) - set(a))
@@ -349,61 +378,84 @@ def plot_worst(comp: Comparison, a_path: str, b_path: str, png: str) -> str | No
 
 
 # --- format check ----------------------------------------------------------------------------
-def check(path: str) -> list[str]:
+def check(path: str, progress: bool = False) -> list[str]:
     """Problems with ``path`` as a rosbag2 Jazzy bag (empty list: it is fine).
 
-    Checked: metadata.yaml exists with ``rosbag2_bagfile_information`` version 9 (what Jazzy
-    writes); storage identifier ``mcap`` or ``sqlite3`` and its files present; every topic's
-    serialization format ``cdr`` and type_description_hash equal to the Jazzy RIHS01 hash of
-    its type; message counts in the metadata equal to the messages read; every message
-    decodes with the Jazzy definitions.
+    Checked: metadata.yaml is valid YAML with ``rosbag2_bagfile_information`` version 9 (what
+    Jazzy writes) and all its fields of the right kind; storage identifier ``mcap`` or
+    ``sqlite3`` and its files present; every topic's serialization format ``cdr`` and
+    type_description_hash equal to the Jazzy RIHS01 hash of its type; for mcap, every chunk
+    framed, decompressing and matching its CRC; message counts in the metadata equal to the
+    messages read; every message decoding with the Jazzy definitions of its topic's type.
     """
-    import yaml
-    problems = []
-    meta_path = os.path.join(path, "metadata.yaml")
-    if not os.path.isfile(meta_path):
-        return [f"{path}: no metadata.yaml: not a rosbag2 bag folder"]
-    with open(meta_path) as fh:
-        info = (yaml.safe_load(fh) or {}).get("rosbag2_bagfile_information", {})
-    if info.get("version") != 9:
-        problems.append(f"metadata version {info.get('version')!r}, Jazzy writes 9")
-    storage = info.get("storage_identifier")
-    if storage not in ("mcap", "sqlite3"):
-        problems.append(f"storage_identifier {storage!r} is not mcap or sqlite3")
-    for rel in info.get("relative_file_paths", []):
-        if not os.path.isfile(os.path.join(path, rel)):
-            problems.append(f"file {rel} listed in metadata.yaml is missing")
-    ts = typestore()
-    counts = {}
-    for entry in info.get("topics_with_message_count", []):
-        tm = entry.get("topic_metadata", {})
-        topic, msgtype = tm.get("name"), tm.get("type")
-        counts[topic] = entry.get("message_count")
-        if tm.get("serialization_format") != "cdr":
-            problems.append(f"{topic}: serialization format {tm.get('serialization_format')!r}")
-        try:
-            want = ts.hash_rihs01(msgtype)
-        except Exception:
-            problems.append(f"{topic}: type {msgtype!r} is not a ROS 2 Jazzy type")
-            continue
-        if tm.get("type_description_hash") != want:
-            problems.append(f"{topic}: type_description_hash {tm.get('type_description_hash')!r}"
-                            f" is not the Jazzy hash {want} of {msgtype}")
+    try:
+        info, problems = bag_storage.metadata(path)
+    except BagError as exc:
+        return [str(exc).removeprefix(f"{path}: ")]
     if problems:
         return problems
+    if info.get("storage_identifier") == "mcap":
+        for rel in info["relative_file_paths"]:
+            scan = bag_storage.McapScan(os.path.join(path, rel), keep_messages=False)
+            problems += [f"{rel}: {p}" for p in scan.problems]
+        if problems:
+            return problems
+    counts = {e["topic_metadata"]["name"]: e["message_count"]
+              for e in info["topics_with_message_count"]}
+    ts = typestore()
     try:
-        reader = _reader(path)
-        seen = {c.topic: 0 for c in reader.connections}
-        for conn, _, raw in reader.messages():
-            ts.deserialize_cdr(raw, conn.msgtype)
-            seen[conn.topic] += 1
-        reader.close()
-    except Exception as exc:
-        return [f"cannot read the messages: {exc}"]
+        with _reader(path) as reader:
+            seen = {c.topic: 0 for c in reader.connections}
+            total, shown = sum(c.msgcount for c in reader.connections), [-5]
+            for i, (conn, logtime, raw) in enumerate(reader.messages()):
+                bag_storage.decode(ts, path, conn, raw, seen[conn.topic], logtime)
+                seen[conn.topic] += 1
+                if progress and total > 20000:
+                    _progress("tire-bag check", i + 1, total, shown)
+    except BagError as exc:
+        return [str(exc).removeprefix(f"{path}: ")]
     for topic, n in counts.items():
         if seen.get(topic) != n:
             problems.append(f"{topic}: metadata says {n} messages, read {seen.get(topic)}")
     return problems
+
+
+def info(path: str) -> str:
+    """What ``ros2 bag info`` prints about a bag, from its metadata."""
+    meta, problems = bag_storage.metadata(path)
+    if problems:
+        raise BagError(f"{path}: {problems[0]}")
+    files = meta["relative_file_paths"]
+    size = sum(os.path.getsize(os.path.join(path, f)) for f in files)
+    start = meta["starting_time"]["nanoseconds_since_epoch"]
+    dur = meta["duration"]["nanoseconds"]
+
+    def when(ns):
+        t = time.gmtime(ns // 10**9)
+        return f"{time.strftime('%b %d %Y %H:%M:%S', t)}.{ns % 10**9:09d} ({ns / 1e9:.9f})"
+    unit = next((u for u, f in (("GiB", 2**30), ("MiB", 2**20), ("KiB", 2**10))
+                 if size >= f), "B")
+    scale = {"GiB": 2**30, "MiB": 2**20, "KiB": 2**10, "B": 1}[unit]
+    topics = meta["topics_with_message_count"]
+    width = max((len(e["topic_metadata"]["name"]) for e in topics), default=0)
+    lines = [f"Files:             {files[0]}", *[f"                   {f}" for f in files[1:]],
+             f"Bag size:          {size / scale:.1f} {unit}",
+             f"Storage id:        {meta['storage_identifier']}",
+             f"ROS Distro:        {meta.get('ros_distro', 'unknown')}",
+             f"Duration:          {dur / 1e9:.9f}s",
+             f"Start:             {when(start)}",
+             f"End:               {when(start + dur)}",
+             f"Messages:          {meta['message_count']}",
+             "Topic information: " + ("" if topics else "none")]
+    for k, e in enumerate(topics):
+        tm = e["topic_metadata"]
+        text = (f"Topic: {tm['name']:<{width}} | Type: {tm['type']} | Count: "
+                f"{e['message_count']} | Serialization Format: {tm['serialization_format']}")
+        if k == 0:
+            lines[-1] += text
+        else:
+            lines.append(" " * 19 + text)
+    return "\n".join(lines)
 
 
 # --- synthetic inputs ------------------------------------------------------------------------

@@ -7,9 +7,12 @@ import signal
 import sys
 import time
 
-from . import bag_files
+from . import bag_files, bag_storage
+from .bag_storage import BagError
 
 NODE_TOPICS = re.compile(r"(^|/)wheels/[^/]+/(state|load|wrench|contact_wrench|slip)$")
+DEPTH = 1000      # messages a subscription of record holds while the writer is busy
+
 
 def _msg_class(msgtype: str):
     pkg, kind, name = msgtype.split("/")
@@ -27,78 +30,220 @@ def _ros():
     return rclpy, stop
 
 
+def _say(text: str) -> None:
+    print(text, file=sys.stderr, flush=True)
+
+
+# --- record ----------------------------------------------------------------------------------
+def subscription_qos(infos):
+    """The QoS ``ros2 bag record`` would pick for the publishers ``infos``: reliable when every
+    publisher is reliable (a reliable subscription never matches a best-effort publisher),
+    transient local when every one is; a deep queue."""
+    from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
+    pubs = [i.qos_profile for i in infos]
+    reliable = bool(pubs) and all(p.reliability == ReliabilityPolicy.RELIABLE for p in pubs)
+    latched = bool(pubs) and all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in pubs)
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH,
+                      reliability=ReliabilityPolicy.RELIABLE if reliable
+                      else ReliabilityPolicy.BEST_EFFORT,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL if latched
+                      else DurabilityPolicy.VOLATILE)
+
+
+class _Topic:
+    __slots__ = ("name", "msgtype", "conn", "sub", "received", "written", "lost", "failed",
+                 "reliable", "publishers")
+
+    def __init__(self, name, msgtype):
+        self.name, self.msgtype = name, msgtype
+        self.conn = self.sub = None
+        self.received = self.written = self.lost = self.failed = 0
+        self.reliable, self.publishers = False, 0
+
+
 def record(args) -> int:
     rclpy, stop = _ros()
-    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from rclpy.event_handler import SubscriptionEventCallbacks
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import ReliabilityPolicy
     node = rclpy.create_node("tire_bag_record")
-    ts = bag_files.typestore()
-    writer = bag_files._writer(args.out_bag, args.storage)
-    # best effort matches reliable and best-effort publishers alike
-    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT)
-    subscribed, counts = {}, {}
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    ts = bag_storage.typestore()
+    writer = bag_storage.writer(args.out_bag, args.storage, live=True)
+    topics: dict[str, _Topic | None] = {}
+    wanted_fixed = set(args.topics or ())
     deadline = time.monotonic() + args.discovery
-    end = None          # set once recording starts
+    end, ready = None, False
+
+    def subscribe(name, msgtype):
+        infos = node.get_publishers_info_by_topic(name)
+        qos = subscription_qos(infos)
+        t = _Topic(name, msgtype)
+        try:
+            cls = _msg_class(msgtype)
+            t.conn = writer.add_connection(
+                name, msgtype, typestore=ts,
+                offered_qos_profiles=[bag_storage.qos_from_rclpy(i.qos_profile) for i in infos])
+        except Exception as exc:          # a type we cannot load or describe: say so, go on
+            _say(f"tire-bag record: skipping {name} ({msgtype}): {exc}")
+            return None
+
+        def cb(raw, t=t):
+            t.received += 1
+            try:
+                writer.write(t.conn, time.time_ns(), raw)
+                t.written += 1
+            except Exception as exc:
+                t.failed += 1
+                if t.failed == 1:
+                    _say(f"tire-bag record: {name}: write failed: {exc}")
+
+        def lost(status, t=t):
+            t.lost += status.total_count_change
+        t.sub = node.create_subscription(
+            cls, name, cb, qos, raw=True,
+            event_callbacks=SubscriptionEventCallbacks(message_lost=lost))
+        t.reliable = qos.reliability == ReliabilityPolicy.RELIABLE
+        t.publishers = len(infos)
+        _say(f"tire-bag record: {name} [{msgtype}] "
+             f"{'reliable' if t.reliable else 'best effort'}, {len(infos)} publisher(s)")
+        return t
+
     with writer:
         started = None
+        next_scan = 0.0
         while not stop and rclpy.ok():
-            for topic, types in node.get_topic_names_and_types():
-                if topic in subscribed:
-                    continue
-                wanted = topic in args.topics if args.topics else NODE_TOPICS.search(topic)
-                if not wanted:
-                    continue
-                msgtype = types[0]
-                try:
-                    cls = _msg_class(msgtype)
-                    conn = writer.add_connection(topic, msgtype, typestore=ts)
-                except Exception as exc:
-                    print(f"tire-bag record: skipping {topic} ({msgtype}): {exc}",
-                          file=sys.stderr)
-                    subscribed[topic] = None
-                    continue
-
-                def cb(raw, conn=conn, topic=topic):
-                    writer.write(conn, time.time_ns(), raw)
-                    counts[topic] = counts.get(topic, 0) + 1
-                node.create_subscription(cls, topic, cb, qos, raw=True)
-                subscribed[topic] = conn
-                print(f"tire-bag record: {topic} [{msgtype}]", file=sys.stderr)
-            if started is None and (any(subscribed.values()) or time.monotonic() > deadline):
-                started = time.monotonic()
-                end = None if args.duration is None else started + args.duration
-            if end is not None and time.monotonic() > end:
+            now = time.monotonic()
+            if now >= next_scan:
+                next_scan = now + 0.1
+                for name, types in node.get_topic_names_and_types():
+                    if name in topics:
+                        continue
+                    if not (name in wanted_fixed if wanted_fixed else NODE_TOPICS.search(name)):
+                        continue
+                    if not node.get_publishers_info_by_topic(name):
+                        continue            # subscribers only: no QoS to match yet
+                    topics[name] = subscribe(name, types[0])
+                live = [t for t in topics.values() if t is not None]
+                if not ready and live and all(t.sub.get_publisher_count() >= t.publishers
+                                              for t in live) and \
+                        (not wanted_fixed or wanted_fixed <= set(topics)):
+                    ready = True
+                    _say(f"tire-bag record: recording {len(live)} topics -> {args.out_bag}")
+                if started is None and (ready or now > deadline):
+                    started = now
+                    end = None if args.duration is None else started + args.duration
+                if not ready and now > deadline and not live:
+                    _say(f"tire-bag record: no publisher of "
+                         f"{', '.join(sorted(wanted_fixed)) or 'the node topics'} after "
+                         f"{args.discovery:g} s; still waiting")
+                    deadline = float("inf")
+            if end is not None and now > end:
                 break
-            rclpy.spin_once(node, timeout_sec=0.05)
-    node.destroy_node()
-    rclpy.try_shutdown()
-    total = sum(counts.values())
-    print(f"tire-bag record: {total} messages on {len(counts)} topics -> {args.out_bag}",
-          file=sys.stderr)
-    return 0 if subscribed else 1
+            executor.spin_once(timeout_sec=0.01)
+            writer.flush_due()
+        # SIGINT or the end: take what is already queued, then close (nothing is dropped)
+        drain_until = time.monotonic() + 0.5
+        while time.monotonic() < drain_until:
+            before = sum(t.received for t in topics.values() if t)
+            executor.spin_once(timeout_sec=0.02)
+            if sum(t.received for t in topics.values() if t) == before:
+                break
+        node.destroy_node()
+        rclpy.try_shutdown()
+    live = [t for t in topics.values() if t is not None]
+    for t in sorted(live, key=lambda t: t.name):
+        _say(f"tire-bag record: {t.name}: received {t.received}, written {t.written}"
+             + (f", LOST {t.lost} (reported by the middleware)" if t.lost else "")
+             + (f", {t.failed} write failures" if t.failed else ""))
+    received = sum(t.received for t in live)
+    written = sum(t.written for t in live)
+    lost = sum(t.lost + t.failed for t in live)
+    _say(f"tire-bag record: {written} of {received} received messages written on {len(live)} "
+         f"topics -> {args.out_bag}; "
+         + ("nothing dropped" if not lost else f"{lost} messages DROPPED"))
+    if not live:
+        return 1
+    return 1 if lost else 0
+
+
+# --- play ------------------------------------------------------------------------------------
+def _matches(info, name: str) -> bool:
+    full = (info.node_namespace.rstrip("/") + "/" + info.node_name)
+    return full == name if name.startswith("/") else info.node_name == name
+
+
+def wait_for_subscribers(node, pubs: dict, clock, names, timeout: float, stop, spin) -> str:
+    """Wait until each node in ``names`` subscribes to at least one played topic (and to
+    ``/clock`` when it is published), and every subscription in the graph on those topics is
+    matched by our publishers. Returns '' when ready, else what is missing."""
+    deadline = time.monotonic() + timeout
+    while True:
+        missing = []
+        for name in names:
+            if not any(_matches(i, name) for topic in pubs
+                       for i in node.get_subscriptions_info_by_topic(topic)):
+                missing.append(f"no subscription of node {name!r} on "
+                               f"{', '.join(sorted(pubs))}")
+            if clock is not None and not any(
+                    _matches(i, name) for i in node.get_subscriptions_info_by_topic("/clock")):
+                missing.append(f"node {name!r} does not subscribe to /clock (use_sim_time?)")
+        endpoints = dict(pubs)
+        if clock is not None:
+            endpoints["/clock"] = clock
+        for topic, pub in endpoints.items():
+            seen = len(node.get_subscriptions_info_by_topic(topic))
+            if pub.get_subscription_count() < seen:
+                missing.append(f"{topic}: {pub.get_subscription_count()} of {seen} "
+                               f"subscriptions matched")
+        if clock is not None and not names and not clock.get_subscription_count():
+            missing.append("nothing subscribes to /clock")
+        if not missing or stop:
+            return ""
+        if time.monotonic() > deadline:
+            return "; ".join(missing)
+        spin(0.05)
 
 
 def play(args) -> int:
-    rclpy, stop = _ros()
-    from rclpy.qos import QoSProfile, ReliabilityPolicy
-    from rosgraph_msgs.msg import Clock
     reader = bag_files._reader(args.in_bag)
     conns = [c for c in reader.connections
              if (not args.topics or c.topic in args.topics) and c.topic != "/clock"]
+    if args.topics:
+        absent = sorted(set(args.topics) - {c.topic for c in reader.connections})
+        if absent:
+            reader.close()
+            raise BagError(f"{args.in_bag}: no topic {', '.join(absent)} in the bag")
+    try:
+        messages = sorted(((c.topic, t, bytes(raw)) for c, t, raw in
+                           reader.messages(connections=conns)), key=lambda m: m[1])
+    except Exception as exc:     # rosbags raises its own types for damaged data
+        raise BagError(f"{args.in_bag}: cannot read the messages: {exc}") from None
+    finally:
+        reader.close()
+    if not messages:
+        raise BagError(f"{args.in_bag}: no messages to play")
+    rclpy, stop = _ros()
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from rosgraph_msgs.msg import Clock
     node = rclpy.create_node("tire_bag_play")
-    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+    qos = QoSProfile(depth=DEPTH, reliability=ReliabilityPolicy.RELIABLE)
     pubs = {c.topic: node.create_publisher(_msg_class(c.msgtype), c.topic, qos) for c in conns}
     clock = node.create_publisher(Clock, "/clock", qos) if args.clock else None
-    deadline = time.monotonic() + args.discovery
-    while time.monotonic() < deadline and not stop:   # give subscribers time to match
-        if all(p.get_subscription_count() for p in pubs.values()):
-            break
-        rclpy.spin_once(node, timeout_sec=0.05)
-    time.sleep(0.3)
-    messages = sorted(reader.messages(connections=conns), key=lambda m: m[1])
-    reader.close()
-    if not messages:
-        print(f"tire-bag play: {args.in_bag}: no messages to play", file=sys.stderr)
-        return 1
+    names = [] if args.no_wait else list(args.wait_for)
+    problem = wait_for_subscribers(node, pubs, clock, names, args.discovery, stop,
+                                   lambda s: rclpy.spin_once(node, timeout_sec=s))
+    if problem:
+        node.destroy_node()
+        rclpy.try_shutdown()
+        raise BagError(f"{args.in_bag}: not played: after {args.discovery:g} s, {problem} "
+                       f"(start the node first, name other subscribers with --wait-for, or "
+                       f"--no-wait)")
+    for topic in sorted(pubs):
+        subs = [i.node_name for i in node.get_subscriptions_info_by_topic(topic)]
+        _say(f"tire-bag play: {topic} -> {', '.join(subs) or 'no subscriber'}")
+    time.sleep(0.3)       # matched here; let the other side's reader finish matching us too
     t0, start = messages[0][1], time.monotonic()
     last_time = None
 
@@ -107,7 +252,7 @@ def play(args) -> int:
         c.clock.sec, c.clock.nanosec = divmod(t_ns, 1_000_000_000)
         clock.publish(c)
     n = 0
-    for conn, logtime, raw in messages:
+    for topic, logtime, raw in messages:
         if stop:
             break
         wait = start + (logtime - t0) * 1e-9 / args.rate - time.monotonic()
@@ -117,7 +262,7 @@ def play(args) -> int:
             # the clock reaches a time only after that time's messages went out one
             # playback step earlier: a node on /clock never steps past an unsent input
             publish_clock(last_time)
-        pubs[conn.topic].publish(bytes(raw))
+        pubs[topic].publish(raw)
         last_time = logtime
         n += 1
     if clock is not None and last_time is not None and not stop:
@@ -128,7 +273,5 @@ def play(args) -> int:
             publish_clock(last_time)
     node.destroy_node()
     rclpy.try_shutdown()
-    print(f"tire-bag play: {n} messages from {args.in_bag}", file=sys.stderr)
+    _say(f"tire-bag play: {n} messages from {args.in_bag}")
     return 0
-
-
