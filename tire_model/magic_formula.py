@@ -89,6 +89,12 @@ class Coefficients:
         # coefficient-only products, formed once instead of at every evaluation
         self.CX, self.CY = self.PCX1 * self.LCX, self.PCY1 * self.LCY      # 4.E11, 4.E21
         self.DT_SCALE = self.UNLOADED_RADIUS / self.FZ0P * self.LTR       # 4.E42
+        # Mz with LFZO != 1 (README "Aligning moment with LFZO"): MF-Tyre files (FITTYP)
+        # follow TNO: the trail t times LFZO after 4.E73, and the moment arm s of 4.E76 with
+        # Fy / FNOMIN; PAC2002 files follow Adams and the book: no extra factor, Fy / F'z0.
+        mf_tyre = params.format != "PAC2002"
+        self.TRAIL_LFZO = self.LFZO if mf_tyre else 1.0
+        self.S_FZ0 = self.FNOMIN if mf_tyre else self.FZ0P
         self.INV_VXLOW = 1.0 / self.VXLOW
         self.MX_EXTENDED = any(self.__dict__[k] != 0.0
                                for k in ("QSX4", "QSX10", "QSX12", "QSX13", "QSX14"))
@@ -351,12 +357,13 @@ def _build(xp):
             kk = (Kxk / Kyap) ** 2 * kappa * kappa
             ar_eq = atan(sqrt(tan(ar) ** 2 + kk)) * sign(ar)    # 4.E78
             at_eq = atan(sqrt(tan(at) ** 2 + kk)) * sign(at)    # 4.E77
-            s_arm = (c.UNLOADED_RADIUS * (c.SSZ1 + c.SSZ2 * (Fy / Fz0p)
-                                          + (c.SSZ3 + c.SSZ4 * dfz) * gz) * c.LS)  # 4.E76
+            s_arm = (c.UNLOADED_RADIUS * (c.SSZ1 + c.SSZ2 * (Fy / c.S_FZ0)
+                                          + (c.SSZ3 + c.SSZ4 * dfz) * gz) * c.LS)  # 4.E76 [T]
         else:
             Fx, Fy, SVyk, ar_eq, at_eq, s_arm, Gyk = Fx0, Fy0, 0.0, ar, at, 0.0, 1.0
         bt = Bt * at_eq
-        t = Dt * cos(Ct * atan(bt - Et * (bt - atan(bt)))) * cos_ap * smooth  # 4.E73
+        t = (Dt * cos(Ct * atan(bt - Et * (bt - atan(bt)))) * cos_ap * smooth
+             * c.TRAIL_LFZO)                                    # 4.E73, LFZO [T]
         if c.TURN_SLIP:   # Cr = zeta7 (4.E46, 4.E103-4.E104)
             Mzp90 = Mzp_inf * (2.0 / PI) * atan(c.QCRP2 * c.UNLOADED_RADIUS * fabs(pt)) * Gyk
             zeta7 = (2.0 / PI) * xp.acos(clip(Mzp90 / maximum(fabs(Drp), 1e-12), -1.0, 1.0))
