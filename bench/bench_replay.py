@@ -7,6 +7,7 @@ Writes a bag of 4 wheels x --rate Hz x --seconds of the report's combined maneuv
 it with the node's model at rate_hz = --rate and 1 ms substeps, and prints the multiple of
 real time, split into reading, modelling and writing.
 """
+import dataclasses
 import argparse
 import cProfile
 import io
@@ -29,7 +30,7 @@ def main():
     ap.add_argument("--profile", action="store_true", help="print where the time goes")
     args = ap.parse_args()
     cfg = node_config.from_yaml(tire_properties.shipped_file("car4.yaml"))
-    cfg.update(rate_hz=args.rate, substep_s=0.001)
+    cfg = dataclasses.replace(cfg, rate_hz=args.rate, substep_s=0.001)
     params = tire_properties.load(tire_properties.shipped_file("default_car.tir"))
     man = (maneuvers.report_alpha, maneuvers.report_kappa)
     with tempfile.TemporaryDirectory() as tmp:

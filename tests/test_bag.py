@@ -1,4 +1,5 @@
 """tire-bag: golden-bag regression, determinism, format check, and a live round trip."""
+import dataclasses
 import os
 import shutil
 import signal
@@ -44,8 +45,8 @@ def test_golden_bag_detects_a_changed_coefficient(tmp_path, cfg):
     tir = tmp_path / "changed.tir"
     tir.write_text(open(tire_properties.shipped_file("default_car.tir")).read().replace(
         "PKY1                     = -17.0", "PKY1                     = -16.8"))
-    changed = {**cfg, "wheel_cfg": {w: {**c, "tir": str(tir)}
-                                    for w, c in cfg["wheel_cfg"].items()}}
+    changed = dataclasses.replace(cfg, wheels=tuple(dataclasses.replace(w, tir=str(tir))
+                                                    for w in cfg.wheels))
     out = str(tmp_path / "out")
     bag_files.replay(GOLDEN, changed, out, progress=False)
     comp = bag_files.compare(GOLDEN, out, OUTPUT_TOPICS)
@@ -94,8 +95,8 @@ def test_bad_bag_and_config(tmp_path, capsys):
 
 
 def test_config_yaml_matches_node_defaults(cfg):
-    assert cfg["rate_hz"] == 100.0 and cfg["wheel_cfg"]["rear_right"]["side"] == "right"
-    assert list(cfg["wheel_cfg"]) == node_config.DEFAULT_WHEELS
+    assert cfg.rate_hz == 100.0 and cfg.wheel("rear_right").side == "right"
+    assert tuple(cfg.wheel_names) == node_config.DEFAULT_WHEELS
 
 
 def test_live_node_recorded_equals_offline_replay(tmp_path, replayed):

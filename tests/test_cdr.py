@@ -73,3 +73,19 @@ def test_encoders_deserialize_with_rclpy():
 def test_bad_bytes_raise(junk):
     with pytest.raises(cdr.CdrError):
         cdr.decode_odometry(junk)
+
+
+def test_wrench_stamped_decodes_like_rclpy():
+    rng = random.Random(7)
+    for _ in range(200):
+        m = WrenchStamped()
+        m.header.stamp.sec, m.header.stamp.nanosec = rng.randint(0, 2**31 - 1), rng.randint(0, 999999999)
+        m.header.frame_id = "c" * rng.randint(0, 12)
+        f, t = m.wrench.force, m.wrench.torque
+        f.x, f.y, f.z, t.x, t.y, t.z = (rng.uniform(-1e4, 1e4) for _ in range(6))
+        stamp, frame, force, torque = cdr.decode_wrench_stamped(serialize_message(m))
+        assert stamp == m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
+        assert frame == m.header.frame_id
+        assert force == (f.x, f.y, f.z) and torque == (t.x, t.y, t.z)
+    with pytest.raises(cdr.CdrError):
+        cdr.decode_wrench_stamped(serialize_message(m)[:30])

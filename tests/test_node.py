@@ -17,13 +17,13 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 from std_msgs.msg import Float64MultiArray  # noqa: E402
 
-from rclpy.serialization import deserialize_message  # noqa: E402
+from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
 from tire_model.ros import cdr  # noqa: E402
 from tire_model import tire_properties  # noqa: E402
 from tire_model.kinematics import upright_wheel_state  # noqa: E402
-from tire_model.tire_grid import SLIP_FIELDS  # noqa: E402
-from tire_model.tire_grid import TireGrid, sample_from_wheel_state, wheel_frame_wrench  # noqa
-from tire_model.transient import Tire  # noqa: E402
+from tire_model import node_config  # noqa: E402
+from tire_model.node_config import NodeConfig  # noqa: E402
+from tire_model.ros.messages import MessagePath  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
@@ -117,36 +117,31 @@ def test_node_matches_offline_core(ros):
                     break
             else:
                 tick(stamp)   # rclpy takes /clock best-effort; the same time never ticks twice
-    # offline: the same samples through the same core service
-    p = tire_properties.load(tire_properties.shipped_file("default_car.tir"))
-    svc = TireGrid({w: Tire(p, side="left" if "left" in w else "right") for w in wheels},
-                      0.001)
+    # offline: the same bytes through the node's own message path (tire_model.ros.messages)
+    cfg = NodeConfig.from_values({"wheels": tuple(wheels), "rate_hz": 100.0})
+    path = MessagePath(cfg, node_config.load_tires(cfg))
     for w in wheels:
         for m in msgs[w]:
-            q, pos, v, a = (m.pose.pose.orientation, m.pose.pose.position, m.twist.twist.linear,
-                            m.twist.twist.angular)
-            svc.add_sample(w, sample_from_wheel_state(
-                m.header.stamp.sec * 10**9 + m.header.stamp.nanosec, (pos.x, pos.y, pos.z),
-                (q.x, q.y, q.z, q.w), (v.x, v.y, v.z), (a.x, a.y, a.z), p.UNLOADED_RADIUS))
-    svc.advance_to(t0)
+            assert path.on_state(w, serialize_message(m), t0) is not None
+    path.advance_to(t0)
     worst = 0.0
     for k in range(1, n + 1):
         stamp = t0 + k * 10**7
-        svc.advance_to(stamp)
+        path.advance_to(stamp)
+        expected = dict(path.encoded_outputs())
+        assert set(expected) == set(wheels)
         for w in wheels:
-            ch = svc.wheels[w]
-            o = ch.output
-            force, moment = wheel_frame_wrench(o, ch.sample)
-            expect = {"contact_wrench": (*o.force, *o.moment), "wrench": (*force, *moment)}
-            for kind, values in expect.items():
+            for kind, cls in (("wrench", WrenchStamped), ("contact_wrench", WrenchStamped)):
+                e = deserialize_message(expected[w][kind], cls)
                 m = got[(w, kind)][stamp]
-                f, t = m.wrench.force, m.wrench.torque
-                for a, b in zip((f.x, f.y, f.z, t.x, t.y, t.z), values):
-                    assert a == pytest.approx(b, rel=1e-9, abs=1e-9)
+                assert m.header.frame_id == e.header.frame_id
+                f, t, ef, et = m.wrench.force, m.wrench.torque, e.wrench.force, e.wrench.torque
+                for a, b in zip((f.x, f.y, f.z, t.x, t.y, t.z),
+                                (ef.x, ef.y, ef.z, et.x, et.y, et.z)):
+                    assert a == b          # the same path: equal to the bit
                     worst = max(worst, abs(a - b) / max(abs(b), 1e-9))
-            slip = got[(w, "slip")][stamp].data
-            assert slip[SLIP_FIELDS.index("alpha_t")] == pytest.approx(o.alpha_t, rel=1e-9)
-            assert slip[SLIP_FIELDS.index("fz")] == pytest.approx(o.fz, rel=1e-9)
+            e = deserialize_message(expected[w]["slip"], Float64MultiArray)
+            assert list(got[(w, "slip")][stamp].data) == list(e.data)
     print(f"node vs offline core: {n} steps x {len(wheels)} wheels, worst relative "
           f"difference {worst:.3g}")
     fl = got[("front_left", "contact_wrench")][t0 + n * 10**7].wrench.force

@@ -1,139 +1,251 @@
-"""The node's configuration without ROS: defaults, validation, and the tires it builds.
+"""The node's ROS parameters without ROS: typed specs, validation, and the tires they build.
 
-``tire_node`` declares these parameters with rclpy descriptors; ``tire-bag replay`` reads the
-same YAML file (the ``ros__parameters`` of ``/**`` or of ``tire_node``) and builds the same
-:class:`~tire_model.tire_grid.TireGrid`, so the two cannot drift apart.
+Every parameter of ``tire_node`` is a :class:`ParamSpec` in :data:`GLOBAL` (one value for the
+node) or :data:`PER_WHEEL` (``<wheel>.<key>``). ``tire_node`` declares them from these specs
+with rclpy descriptors; ``tire-bag replay`` reads the same YAML file (the ``ros__parameters``
+of ``/**`` or of ``tire_node``) into the same :class:`NodeConfig`, and both build the same
+:class:`~tire_model.tire_grid.TireGrid`, so the two cannot drift apart. The README's parameter
+table is checked against these specs by ``tests/test_readme_tables.py``.
 """
 from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
 
 from . import tire_properties
 from .tire_grid import TireGrid
 from .transient import Tire
 
-DEFAULT_WHEELS = ["front_left", "front_right", "rear_left", "rear_right"]
-# name: (default, description, (lo, hi) or choices or None, settable at run time)
-GLOBAL = {
-    "wheels": (DEFAULT_WHEELS, "wheel names; topics are wheels/<name>/...", None, False),
-    "rate_hz": (100.0, "timer rate [Hz] (a double: write 100.0)", (1.0, 10000.0), True),
-    "substep_s": (0.001, "model substep [s]", (1e-5, 0.1), False),
-    "model": ("transient", "tyre model", ("transient", "steady"), True),
-    "relaxation": ("auto", "relaxation lengths: report eq. 26-27 (pac2002), 28-29 (pacejka, "
-                   "carcass stiffness from the parameters or an MF 6.x file), auto: pac2002 "
-                   "if the file has PTX/PTY, else pacejka", ("auto", "pac2002", "pacejka"),
-                   False),
-    "carcass_stiffness_x": (0.0, "C_Fx [N/m] for relaxation 'pacejka'", (0.0, 1e9), False),
-    "carcass_stiffness_y": (0.0, "C_Fy [N/m] for relaxation 'pacejka'", (0.0, 1e9), False),
-    "road_height": (0.0, "height of the flat road in the world frame [m]", (-1e4, 1e4), True),
-    "friction_scale": (1.0, "multiplies LMUX and LMUY", (0.01, 10.0), True),
-    "input_timeout_s": (0.5, "input older than this is stale [s]", (0.001, 3600.0), True),
-    "max_catchup_s": (1.0, "a clock jump forward beyond this resets the tyres [s]",
-                      (0.001, 3600.0), False),
-    "load_source": ("deflection", "vertical load: from the wheel pose over the road, or "
-                    "prescribed on wheels/<w>/load", ("deflection", "topic"), False),
-    "world_frame": ("odom", "frame_id the wheel states must be given in", None, False),
-    "input_reliability": ("best_effort", "QoS reliability of the subscriptions",
-                          ("best_effort", "reliable"), False),
-    "executor": ("events", "rclpy executor", ("events", "single_threaded"), False),
-    "step_on_input": (False, "also advance as soon as every active wheel's input for the "
-                      "next substep has arrived (lower latency; same results)", None, False),
-}
-PER_WHEEL = {
-    "tir": ("default_car.tir", "path of the .tir file, or a shipped file's name"),
-    "side": (None, "mounted side: left, right, or empty for 'as the file'"),
-    "frame": (None, "child_frame_id of the wheel state (y axis = spin axis)"),
-    "pressure": (0.0, "inflation pressure [Pa] for MF 6.x files; 0: the file's INFLPRES"),
-}
+DEFAULT_WHEELS = ("front_left", "front_right", "rear_left", "rear_right")
 
 
 class ConfigError(ValueError):
     """An invalid parameter: the message names it."""
 
 
-def wheel_defaults(wheel: str) -> dict:
-    side = "left" if "left" in wheel else ("right" if "right" in wheel else "")
-    return {"tir": "default_car.tir", "side": side, "frame": wheel, "pressure": 0.0}
+@dataclass(frozen=True)
+class ParamSpec:
+    """One parameter: its default (whose type is the parameter's type), what it means, the
+    closed range [lo, hi] of a double or the choices of a string, and whether it may be
+    changed while the node runs."""
+
+    name: str
+    default: Any
+    description: str
+    range: tuple[float, float] | None = None
+    choices: tuple[str, ...] | None = None
+    runtime: bool = False
+
+    def check(self, value) -> None:
+        """Raise ConfigError if ``value`` is not valid for this parameter."""
+        name, default = self.name, self.default
+        if isinstance(default, bool):
+            if not isinstance(value, bool):
+                raise ConfigError(f"parameter '{name}' must be true or false, is {value!r}")
+        elif isinstance(default, float):
+            if isinstance(value, bool) or not isinstance(value, float):
+                raise ConfigError(f"parameter '{name}' must be a double (write {value}.0 for "
+                                  f"an integer), is {value!r}")
+            lo, hi = self.range
+            if not lo <= value <= hi:           # also refuses NaN
+                raise ConfigError(f"parameter '{name}' = {value} is outside [{lo}, {hi}]")
+        elif isinstance(default, str):
+            if not isinstance(value, str):
+                raise ConfigError(f"parameter '{name}' must be a string, is {value!r}")
+            if self.choices and value not in self.choices:
+                raise ConfigError(f"parameter '{name}' is {value!r}; expected one of "
+                                  f"{', '.join(self.choices)}")
+        elif isinstance(default, tuple):
+            if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
+                raise ConfigError(f"parameter '{name}' must be a list of strings, is {value!r}")
+
+
+def _specs(*specs: ParamSpec) -> dict[str, ParamSpec]:
+    return {s.name: s for s in specs}
+
+
+GLOBAL = _specs(
+    ParamSpec("wheels", DEFAULT_WHEELS, "wheel names; topics are wheels/<name>/..."),
+    ParamSpec("rate_hz", 100.0, "timer rate [Hz] (a double: write 100.0)", (1.0, 10000.0),
+              runtime=True),
+    ParamSpec("substep_s", 0.001, "model substep [s]", (1e-5, 0.1)),
+    ParamSpec("model", "transient", "tyre model", choices=("transient", "steady"), runtime=True),
+    ParamSpec("relaxation", "auto", "relaxation lengths: report eq. 26-27 (pac2002), 28-29 "
+              "(pacejka, carcass stiffness from the parameters or an MF 6.x file), auto: "
+              "pac2002 if the file has PTX/PTY, else pacejka",
+              choices=("auto", "pac2002", "pacejka")),
+    ParamSpec("carcass_stiffness_x", 0.0, "C_Fx [N/m] for relaxation 'pacejka'", (0.0, 1e9)),
+    ParamSpec("carcass_stiffness_y", 0.0, "C_Fy [N/m] for relaxation 'pacejka'", (0.0, 1e9)),
+    ParamSpec("road_height", 0.0, "height of the flat road in the world frame [m]",
+              (-1e4, 1e4), runtime=True),
+    ParamSpec("friction_scale", 1.0, "multiplies LMUX and LMUY", (0.01, 10.0), runtime=True),
+    ParamSpec("input_timeout_s", 0.5, "input older than this is stale [s]", (0.001, 3600.0),
+              runtime=True),
+    ParamSpec("max_catchup_s", 1.0, "a clock jump forward beyond this resets the tyres [s]",
+              (0.001, 3600.0)),
+    ParamSpec("max_input_lead_s", 10.0, "an input stamped further ahead of the model clock is "
+              "rejected [s]", (0.001, 3600.0)),
+    ParamSpec("load_source", "deflection", "vertical load: from the wheel pose over the road, "
+              "or prescribed on wheels/<w>/load", choices=("deflection", "topic")),
+    ParamSpec("world_frame", "odom", "frame_id the wheel states must be given in"),
+    ParamSpec("input_reliability", "best_effort", "QoS reliability of the subscriptions",
+              choices=("best_effort", "reliable")),
+    ParamSpec("executor", "events", "rclpy executor", choices=("events", "single_threaded")),
+    ParamSpec("step_on_input", False, "also advance as soon as every active wheel's input for "
+              "the next substep has arrived (lower latency; same results)"),
+)
+PER_WHEEL = _specs(
+    ParamSpec("tir", "default_car.tir", "path of the .tir file, or a shipped file's name"),
+    ParamSpec("side", "", "mounted side: left, right, or empty for 'as the file'; default "
+              "from the wheel's name", choices=("left", "right", "")),
+    ParamSpec("frame", "", "child_frame_id of the wheel state (y axis = spin axis); default "
+              "the wheel's name"),
+    ParamSpec("pressure", 0.0, "inflation pressure [Pa] for MF 6.x files; 0: the file's "
+              "INFLPRES", (0.0, 1e8)),
+)
+RUNTIME = frozenset(name for name, spec in GLOBAL.items() if spec.runtime)
+
+
+@dataclass(frozen=True)
+class WheelConfig:
+    """One wheel: its parameter file, mounted side, frame, and inflation pressure."""
+
+    name: str
+    tir: str = "default_car.tir"
+    side: str | None = None           # 'left', 'right' or None: as the file (TYRESIDE)
+    frame: str = ""
+    pressure: float | None = None     # [Pa]; None: the file's INFLPRES
+
+    @staticmethod
+    def defaults(wheel: str) -> dict:
+        """The per-wheel parameter values a wheel gets when none are given."""
+        side = "left" if "left" in wheel else ("right" if "right" in wheel else "")
+        return {"tir": "default_car.tir", "side": side, "frame": wheel, "pressure": 0.0}
+
+    @classmethod
+    def from_values(cls, wheel: str, values: dict) -> "WheelConfig":
+        """Validated from ``<wheel>.<key>`` values (missing keys take the defaults)."""
+        merged = {**cls.defaults(wheel), **{k: v for k, v in values.items() if k in PER_WHEEL}}
+        if isinstance(merged["pressure"], int) and not isinstance(merged["pressure"], bool):
+            merged["pressure"] = float(merged["pressure"])   # YAML writes 0 for 0.0
+        for key, spec in PER_WHEEL.items():
+            try:
+                spec.check(merged[key])
+            except ConfigError as exc:
+                raise ConfigError(str(exc).replace(f"'{key}'", f"'{wheel}.{key}'")) from None
+        return cls(wheel, merged["tir"], merged["side"] or None, merged["frame"] or wheel,
+                   merged["pressure"] or None)
+
+
+@dataclass(frozen=True)
+class NodeConfig:
+    """All of the node's parameters, validated. Field names are the parameter names."""
+
+    wheels: tuple[WheelConfig, ...]
+    rate_hz: float = 100.0
+    substep_s: float = 0.001
+    model: str = "transient"
+    relaxation: str = "auto"
+    carcass_stiffness_x: float = 0.0
+    carcass_stiffness_y: float = 0.0
+    road_height: float = 0.0
+    friction_scale: float = 1.0
+    input_timeout_s: float = 0.5
+    max_catchup_s: float = 1.0
+    max_input_lead_s: float = 10.0
+    load_source: str = "deflection"
+    world_frame: str = "odom"
+    input_reliability: str = "best_effort"
+    executor: str = "events"
+    step_on_input: bool = False
+
+    @classmethod
+    def from_values(cls, values: dict, wheel_values: dict[str, dict] | None = None
+                    ) -> "NodeConfig":
+        """Validated from parameter values (missing ones take the defaults); ``wheel_values``
+        maps a wheel name to its ``<wheel>.<key>`` values."""
+        merged = {name: values.get(name, spec.default) for name, spec in GLOBAL.items()}
+        for name, spec in GLOBAL.items():
+            spec.check(merged[name])
+        names = list(merged.pop("wheels"))
+        if not names or len(set(names)) != len(names) or not all(names):
+            raise ConfigError(f"parameter 'wheels' must be distinct non-empty names, is {names}")
+        wheels = tuple(WheelConfig.from_values(w, (wheel_values or {}).get(w) or {})
+                       for w in names)
+        return cls(wheels=wheels, **merged)
+
+    def replace(self, **changes) -> "NodeConfig":
+        """A copy with run-time parameters changed, each validated (ConfigError names it)."""
+        for name, value in changes.items():
+            if name not in RUNTIME:
+                raise ConfigError(f"parameter '{name}' cannot be changed at run time")
+            GLOBAL[name].check(value)
+        return dataclasses.replace(self, **changes)
+
+    @property
+    def wheel_names(self) -> list[str]:
+        return [w.name for w in self.wheels]
+
+    def wheel(self, name: str) -> WheelConfig:
+        for w in self.wheels:
+            if w.name == name:
+                return w
+        raise KeyError(name)
 
 
 def check(name: str, value) -> None:
     """Raise ConfigError if ``value`` is not valid for the global parameter ``name``."""
-    default, _, rule, _ = GLOBAL[name]
-    if isinstance(default, bool):
-        if not isinstance(value, bool):
-            raise ConfigError(f"parameter '{name}' must be true or false, is {value!r}")
-    elif isinstance(default, float):
-        if isinstance(value, bool) or not isinstance(value, float):
-            raise ConfigError(f"parameter '{name}' must be a double (write {value}.0 for an "
-                              f"integer), is {value!r}")
-        lo, hi = rule
-        if not lo <= value <= hi:
-            raise ConfigError(f"parameter '{name}' = {value} is outside [{lo}, {hi}]")
-    elif isinstance(rule, tuple) and value not in rule:
-        raise ConfigError(f"parameter '{name}' is {value!r}; expected one of "
-                          f"{', '.join(rule)}")
+    GLOBAL[name].check(value)
 
 
-def from_yaml(path: str) -> dict:
-    """Parameters of a node YAML file (``/**`` or ``tire_node`` entries), defaults filled in
-    and validated: {global name: value, 'wheel_cfg': {wheel: {tir, side, frame}}}."""
+def from_yaml(path: str) -> NodeConfig:
+    """The configuration of a node YAML file (``/**`` or ``tire_node`` entries), defaults
+    filled in and validated."""
     import yaml
     try:
         with open(path) as fh:
             doc = yaml.safe_load(fh) or {}
     except (OSError, yaml.YAMLError) as exc:
         raise ConfigError(f"{path}: cannot read: {exc}") from None
+    if not isinstance(doc, dict):
+        raise ConfigError(f"{path}: not a ROS 2 parameter file (a mapping of node names)")
     raw: dict = {}
     for key in ("/**", "tire_node", "/tire_node"):
-        raw.update((doc.get(key) or {}).get("ros__parameters", {}))
-    cfg = {name: raw.get(name, default) for name, (default, *_) in GLOBAL.items()}
-    for name in GLOBAL:
-        if name != "wheels":
-            check(name, cfg[name])
-    wheels = list(cfg["wheels"])
-    if not wheels or len(set(wheels)) != len(wheels):
-        raise ConfigError(f"parameter 'wheels' must be distinct names, is {wheels}")
-    cfg["wheel_cfg"] = {}
-    for w in wheels:
-        given = raw.get(w) or {}
-        merged = {**wheel_defaults(w), **{k: v for k, v in given.items() if k in PER_WHEEL}}
-        cfg["wheel_cfg"][w] = wheel_config(w, merged)
-    return cfg
-
-
-def wheel_config(wheel: str, values: dict) -> dict:
-    side = values.get("side") or ""
-    if side not in ("left", "right", ""):
-        raise ConfigError(f"parameter '{wheel}.side' is {side!r}; expected left, right or ''")
-    pressure = values.get("pressure", 0.0)
-    if isinstance(pressure, bool) or not isinstance(pressure, (int, float)) or pressure < 0 \
-            or pressure != pressure:
-        raise ConfigError(f"parameter '{wheel}.pressure' is {pressure!r}; expected a pressure "
-                          "in Pa >= 0 (0: the file's INFLPRES)")
-    return {"tir": values["tir"], "side": side or None, "frame": values["frame"],
-            "pressure": float(pressure) or None}
-
-
-def make_tire(cfg: dict, wheel: str, params: tire_properties.TireParameters) -> Tire:
-    """The Tire of ``wheel`` as the node builds it."""
+        entry = doc.get(key) or {}
+        raw.update((entry.get("ros__parameters") or {}) if isinstance(entry, dict) else {})
     try:
-        return Tire(params, model=cfg["model"], relaxation_form=cfg["relaxation"],
-                    c_fx=cfg["carcass_stiffness_x"] or None,
-                    c_fy=cfg["carcass_stiffness_y"] or None,
-                    side=cfg["wheel_cfg"][wheel]["side"], friction_scale=cfg["friction_scale"],
-                    pressure=cfg["wheel_cfg"][wheel]["pressure"])
+        return NodeConfig.from_values(raw, {k: v for k, v in raw.items() if isinstance(v, dict)})
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from None
+
+
+def make_tire(cfg: NodeConfig, wheel: str, params: tire_properties.TireParameters) -> Tire:
+    """The Tire of ``wheel`` as the node builds it."""
+    wc = cfg.wheel(wheel)
+    try:
+        return Tire(params, model=cfg.model, relaxation_form=cfg.relaxation,
+                    c_fx=cfg.carcass_stiffness_x or None, c_fy=cfg.carcass_stiffness_y or None,
+                    side=wc.side, friction_scale=cfg.friction_scale, pressure=wc.pressure)
     except ValueError as exc:
         raise ConfigError(f"wheel {wheel}: {exc}") from None
 
 
-def load_tires(cfg: dict, warn=None) -> dict[str, tire_properties.TireParameters]:
+def make_tires(cfg: NodeConfig, tir: dict[str, tire_properties.TireParameters]
+               ) -> dict[str, Tire]:
+    return {w: make_tire(cfg, w, tir[w]) for w in cfg.wheel_names}
+
+
+def load_tires(cfg: NodeConfig, warn=None) -> dict[str, tire_properties.TireParameters]:
     """The parameter files of every wheel (TirError names a broken one)."""
     out = {}
-    for w, wc in cfg["wheel_cfg"].items():
-        out[w] = tire_properties.load(tire_properties.resolve(wc["tir"]))
-        for message in out[w].warnings if warn else ():
+    for wc in cfg.wheels:
+        out[wc.name] = tire_properties.load(tire_properties.resolve(wc.tir))
+        for message in out[wc.name].warnings if warn else ():
             warn(message)
     return out
 
 
-def build_grid(cfg: dict, tir: dict[str, tire_properties.TireParameters]) -> TireGrid:
-    tires = {w: make_tire(cfg, w, tir[w]) for w in cfg["wheel_cfg"]}
-    return TireGrid(tires, cfg["substep_s"], cfg["input_timeout_s"], cfg["max_catchup_s"])
+def build_grid(cfg: NodeConfig, tir: dict[str, tire_properties.TireParameters]) -> TireGrid:
+    return TireGrid(make_tires(cfg, tir), cfg.substep_s, cfg.input_timeout_s,
+                    cfg.max_catchup_s)

@@ -19,7 +19,14 @@ Rules (README "Timing"):
   with that sample (the tyre holds its last condition) and is reported stale;
 - a sample that arrives after the model time passed its stamp is late: the substeps already
   run cannot be redone, so it counts from the next one on (and an offline replay, which
-  sees every sample in time, differs there); late samples are counted.
+  sees every sample in time, differs there); late samples are counted;
+- of the samples that fall in one substep (k - 1) * substep < stamp <= k * substep only the
+  newest can ever be used, so an older one there is dropped (counted as superseded): a
+  publisher faster than the substep cannot grow the buffer. When the buffer is full anyway,
+  the sample stamped furthest ahead is dropped, so samples stamped in the future can never
+  push out the ones the next substeps need;
+- a tyre whose state or output would become NaN or infinite is reset (undeflected) and
+  counted, never published.
 """
 from __future__ import annotations
 
@@ -62,6 +69,9 @@ class WheelChannel:
     sample: WheelSample | None = None      # the sample used by the last substep
     steps: int = 0
     late: int = 0                          # samples that arrived after their substep ran
+    superseded: int = 0                    # samples replaced by a newer one in their substep
+    overflow: int = 0                      # samples dropped from a full buffer
+    model_resets: int = 0                  # resets of this tyre after a non-finite state
 
 
 class TireGrid:
@@ -81,20 +91,31 @@ class TireGrid:
         self.max_catchup_ns = int(round(max_catchup_s * 1e9))
         self.wheels = {name: WheelChannel(name, t) for name, t in tires.items()}
         self.model_ns: int | None = None
-        self.resets = 0
+        self.resets = 0            # resets asked for (reset, replace_tires)
+        self.clock_jumps = 0       # resets by a clock jump (advance_to returned -1)
 
     # --- inputs --------------------------------------------------------------------------
     def add_sample(self, wheel: str, sample: WheelSample) -> None:
-        """Buffer an input sample (kept in stamp order; older than needed are dropped)."""
+        """Buffer an input sample (kept in stamp order; see the module's rules)."""
         ch = self.wheels[wheel]
-        if self.model_ns is not None and sample.stamp_ns < self.model_ns:
+        stamp = sample.stamp_ns
+        if self.model_ns is not None and stamp < self.model_ns:
             ch.late += 1     # arrived after its substep ran: it counts from the next one on
-        i = bisect.bisect_right(ch.stamps, sample.stamp_ns)
+        i = bisect.bisect_right(ch.stamps, stamp)
+        # the substep this sample serves first: the one ending at ceil(stamp / substep)
+        k = -(-stamp // self.substep_ns)
+        if i > 0 and -(-ch.stamps[i - 1] // self.substep_ns) == k:
+            ch.samples[i - 1], ch.stamps[i - 1] = sample, stamp      # newer in the same substep
+            ch.superseded += 1
+            return
+        if i < len(ch.stamps) and -(-ch.stamps[i] // self.substep_ns) == k:
+            ch.superseded += 1                                       # an even newer one is in
+            return
         ch.samples.insert(i, sample)
-        ch.stamps.insert(i, sample.stamp_ns)
+        ch.stamps.insert(i, stamp)
         if len(ch.samples) > self.MAX_SAMPLES:
-            extra = len(ch.samples) - self.MAX_SAMPLES
-            del ch.samples[:extra], ch.stamps[:extra]
+            del ch.samples[-1], ch.stamps[-1]        # the one furthest ahead
+            ch.overflow += 1
 
     def _select(self, ch: WheelChannel, t_ns: int) -> WheelSample | None:
         """Newest sample stamped <= t_ns; drops the ones before it (no longer needed)."""
@@ -108,11 +129,27 @@ class TireGrid:
     # --- time ----------------------------------------------------------------------------
     def reset(self) -> None:
         """Undeflected tyres, no model time; buffered inputs are kept."""
+        self._reset()
+        self.resets += 1
+
+    def _reset(self) -> None:
         for ch in self.wheels.values():
             ch.tire.reset()
             ch.output, ch.sample, ch.steps = None, None, 0
         self.model_ns = None
-        self.resets += 1
+
+    def replace_tires(self, tires: dict[str, Tire]) -> None:
+        """New tyres for the wheels (e.g. changed friction); they start undeflected, the
+        buffered inputs are kept. Counted as a reset."""
+        if set(tires) != set(self.wheels):
+            raise ValueError(f"tires for {sorted(tires)}, expected {sorted(self.wheels)}")
+        for name, tire in tires.items():
+            self.wheels[name].tire = tire
+        self.reset()
+
+    def set_input_timeout(self, seconds: float) -> None:
+        """Input older than this [s] is stale (rounded to ns as in the constructor)."""
+        self.timeout_ns = int(round(seconds * 1e9))
 
     def advance_to(self, now_ns: int) -> int:
         """Run every substep of the grid up to ``now_ns``; returns how many ran.
@@ -123,8 +160,8 @@ class TireGrid:
         """
         if self.model_ns is not None and not (
                 0 <= now_ns - self.model_ns <= self.max_catchup_ns):
-            self.reset()
-            self.resets -= 1       # counted by the caller as a jump, not as a user reset
+            self._reset()
+            self.clock_jumps += 1
             self.model_ns = now_ns - now_ns % self.substep_ns
             return -1
         if self.model_ns is None:
@@ -144,7 +181,13 @@ class TireGrid:
                 sample = self._select(ch, t_k)
                 if sample is None:
                     continue
-                ch.output = ch.tire.step(dt, sample.contact)
+                out = ch.tire.step(dt, sample.contact)
+                if not _finite(out):
+                    ch.tire.reset()      # a state that left the reals can't be stepped on
+                    ch.output, ch.sample = None, None
+                    ch.model_resets += 1
+                    continue
+                ch.output = out
                 ch.sample = sample
                 ch.steps += 1
         self.model_ns += n * self.substep_ns
@@ -164,25 +207,83 @@ class TireGrid:
         return t if t >= self.model_ns + self.substep_ns else None
 
     def is_stale(self, wheel: str, now_ns: int) -> bool:
+        """No sample stamped within ``input_timeout`` before ``now_ns`` (samples stamped after
+        ``now_ns`` say nothing about the input being fresh now)."""
         ch = self.wheels[wheel]
-        newest = ch.samples[-1].stamp_ns if ch.samples else None
-        return newest is None or now_ns - newest > self.timeout_ns
+        i = bisect.bisect_right(ch.stamps, now_ns) - 1
+        return i < 0 or now_ns - ch.stamps[i] > self.timeout_ns
+
+
+def _finite(o: TireOutput) -> bool:
+    """Every published number of an output is finite (NaN and inf compare False)."""
+    total = (o.fx + o.fy + o.fz + o.mx + o.my + o.mz + o.kappa_t + o.alpha_t + o.gamma_t
+             + o.phi_t + sum(o.moment_centre))
+    return -math.inf < total < math.inf
+
+
+class InputRejected(ValueError):
+    """A wheel input that is not used; ``kind`` names the rule (README "Input limits")."""
+
+    def __init__(self, kind: str, message: str):
+        super().__init__(message)
+        self.kind = kind
+
+
+@dataclass(frozen=True)
+class InputLimits:
+    """Physical plausibility limits of a wheel input; outside them it is rejected, never
+    clamped (a clamped pose or speed would be a made-up input). The values bound what a road
+    vehicle's wheel can do with wide margins, and keep every number the model computes
+    finite."""
+
+    position_m: float = 1e7          # |x|, |y|, |z| of the wheel centre in the world frame
+    speed_mps: float = 150.0         # |velocity of the wheel centre|, 540 km/h
+    spin_radps: float = 1000.0       # |angular velocity| of the wheel body
+    inclination_deg: float = 60.0    # |camber|: spin axis at least 30 deg from the normal
+    load_fnomin: float = 10.0        # prescribed load <= this x FNOMIN [N]
+
+
+LIMITS = InputLimits()
 
 
 def sample_from_wheel_state(stamp_ns: int, position, orientation_xyzw, linear, angular,
                             unloaded_radius: float, road_height: float = 0.0,
-                            fz: float | None = None) -> WheelSample:
+                            fz: float | None = None, limits: InputLimits = LIMITS
+                            ) -> WheelSample:
     """A WheelSample from a wheel state as ``nav_msgs/Odometry`` carries it.
 
     ``position`` [m] and ``orientation_xyzw`` (unit quaternion): the wheel frame in the
     world frame; ``linear`` [m/s] and ``angular`` [rad/s]: velocity of the wheel centre and
-    angular velocity of the wheel body, expressed in the wheel frame. Raises ValueError for
-    non-finite values, a non-unit quaternion or a spin axis normal to the road.
+    angular velocity of the wheel body, expressed in the wheel frame. Raises InputRejected
+    (a ValueError) for non-finite values, a non-unit quaternion, or an input outside
+    ``limits``; a wheel centre below the road surface (deeper than its unloaded radius).
     """
     values = (*position, *orientation_xyzw, *linear, *angular)
     if not all(math.isfinite(v) for v in values):
-        raise ValueError("NaN or infinite value in pose or twist")
-    R = frames.quat_to_matrix(*orientation_xyzw)
+        raise InputRejected("non_finite", "NaN or infinite value in pose or twist")
+    if max(abs(c) for c in position) > limits.position_m:
+        raise InputRejected("position", f"wheel position {tuple(position)} m is beyond "
+                            f"{limits.position_m:g} m")
+    speed = math.sqrt(sum(v * v for v in linear))
+    if speed > limits.speed_mps:
+        raise InputRejected("speed", f"wheel centre speed {speed:.6g} m/s is above "
+                            f"{limits.speed_mps:g} m/s")
+    spin = math.sqrt(sum(w * w for w in angular))
+    if spin > limits.spin_radps:
+        raise InputRejected("spin", f"wheel angular velocity {spin:.6g} rad/s is above "
+                            f"{limits.spin_radps:g} rad/s")
+    try:
+        R = frames.quat_to_matrix(*orientation_xyzw)
+    except ValueError as exc:
+        raise InputRejected("quaternion", str(exc)) from None
+    sin_g = R[2][1]                  # spin axis (wheel y) . road normal
+    if abs(sin_g) > math.sin(math.radians(limits.inclination_deg)):
+        gamma = math.degrees(math.asin(max(-1.0, min(1.0, sin_g))))
+        raise InputRejected("inclination", f"spin axis inclined {gamma:.4g} deg to the road "
+                            f"plane, beyond +-{limits.inclination_deg:g} deg")
+    if position[2] - road_height < -unloaded_radius:
+        raise InputRejected("position", f"wheel centre {position[2] - road_height:.6g} m "
+                            "below the road surface")
     cs = contact_from_wheel(position, R, frames.rotate(R, linear), frames.rotate(R, angular),
                             unloaded_radius, road_height)
     if fz is not None:

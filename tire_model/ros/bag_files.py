@@ -18,7 +18,8 @@ import numpy as np
 
 from .. import node_config
 from . import cdr
-from ..tire_grid import SLIP_FIELDS, sample_from_wheel_state, slip_values, wheel_frame_wrench
+from ..node_config import NodeConfig
+from .messages import MessagePath
 
 STATE, LOAD = "wheels/{}/state", "wheels/{}/load"
 OUTPUTS = {"wrench": "geometry_msgs/msg/WrenchStamped",
@@ -59,19 +60,19 @@ def _progress(label: str, done: int, total: int, shown: list) -> None:
 
 
 # --- replay ----------------------------------------------------------------------------------
-def replay(in_bag: str, cfg: dict, out_bag: str, storage: str = "mcap",
+def replay(in_bag: str, cfg: NodeConfig, out_bag: str, storage: str = "mcap",
            with_inputs: bool = False, progress: bool = True) -> dict:
     """Run the node's model over the wheel states of ``in_bag``; write its outputs.
 
-    Ticks fall on multiples of 1 / rate_hz from the first input stamp on, as a node on
-    ``/clock`` would see them when the bag is played with ``tire-bag play --clock``.
-    Returns counts and timings.
+    The inputs go through :class:`~tire_model.ros.messages.MessagePath`, the node's own
+    message path, fed in stamp order as the clock reaches them; ticks fall on multiples of
+    1 / rate_hz from the first input stamp on, as a node on ``/clock`` sees them when the
+    bag is played with ``tire-bag play --clock``. Returns counts and timings.
     """
-    ts = typestore()
     tir = node_config.load_tires(cfg)
-    service = node_config.build_grid(cfg, tir)
+    path = MessagePath(cfg, tir)
     reader = _reader(in_bag)
-    wheels = list(cfg["wheel_cfg"])
+    wheels = cfg.wheel_names
     topic_of = {}     # topic -> (wheel, 'state' or 'load', namespace prefix ending in '/')
     for c in reader.connections:
         for w in wheels:
@@ -86,7 +87,7 @@ def replay(in_bag: str, cfg: dict, out_bag: str, storage: str = "mcap",
     started = time.perf_counter()
     conns = [c for c in reader.connections if c.topic in topic_of]
     total = sum(c.msgcount for c in conns)
-    inputs, loads = [], {w: None for w in wheels}
+    inputs = []       # (stamp, order, wheel, kind, decoded or raw)
     raw_inputs = []
     shown = [-5]
     for i, (conn, logtime, raw) in enumerate(reader.messages(connections=conns)):
@@ -94,56 +95,33 @@ def replay(in_bag: str, cfg: dict, out_bag: str, storage: str = "mcap",
         raw = bytes(raw)
         if with_inputs:
             raw_inputs.append((conn.topic, conn.msgtype, logtime, raw))
-        if kind == "state":     # the node's own decoder: the same numbers, and fast
-            try:
-                inputs.append((w, kind, prefix, cdr.decode_odometry(raw)))
-            except cdr.CdrError:
-                inputs.append((w, "bad", prefix, (logtime,)))
+        if kind == "state":
+            decoded = path.decode_state(raw)
+            stamp = decoded[0] if decoded is not None else logtime
+            inputs.append((stamp, i, w, kind, decoded, prefix))
         else:
-            msg = ts.deserialize_cdr(raw, conn.msgtype)
-            inputs.append((w, kind, prefix, (_stamp_ns(msg.header), msg.wrench.force.z)))
+            try:
+                stamp = cdr.decode_wrench_stamped(raw)[0]
+            except cdr.CdrError:
+                stamp = logtime
+            inputs.append((stamp, i, w, kind, raw, prefix))
         if progress and total > 2000:
             _progress("tire-bag replay: read ", i + 1, total, shown)
     reader.close()
-    # inputs in stamp order, fed to the service as their time comes (as they reach a node)
-    inputs.sort(key=lambda x: x[3][0])
-    prefix_of = {w: p for w, kind, p, _ in inputs if kind == "state"}
-    rejected = [0]
-
-    def feed(item):
-        w, kind, _, data = item
-        if kind == "bad":
-            rejected[0] += 1
-            return
-        if kind == "load":
-            fz = data[1]
-            if math.isfinite(fz) and fz >= 0.0:
-                loads[w] = fz
-            else:
-                rejected[0] += 1
-            return
-        stamp, frame_id, child, pos, quat, lin, ang = data
-        if frame_id != cfg["world_frame"] or child != cfg["wheel_cfg"][w]["frame"] or \
-                (cfg["load_source"] == "topic" and loads[w] is None):
-            rejected[0] += 1
-            return
-        try:
-            service.add_sample(w, sample_from_wheel_state(
-                stamp, pos, quat, lin, ang, tir[w].UNLOADED_RADIUS, cfg["road_height"],
-                loads[w] if cfg["load_source"] == "topic" else None))
-        except ValueError:
-            rejected[0] += 1
-    stamps = [x[3][0] for x in inputs if x[1] == "state"]
+    # inputs in stamp order, fed as their time comes (as they reach a node)
+    inputs.sort(key=lambda x: (x[0], x[1]))
+    prefix_of = {x[2]: x[5] for x in inputs if x[3] == "state"}
+    stamps = [x[0] for x in inputs if x[3] == "state" and x[4] is not None]
     if not stamps:
         raise BagError(f"{in_bag}: no wheel state for the wheels {', '.join(wheels)}")
     first, last = min(stamps), max(stamps)
-    period = int(round(1e9 / cfg["rate_hz"]))
+    period = int(round(1e9 / cfg.rate_hz))
     t = -(-first // period) * period
     ticks = range(t, last + 1, period)
     next_input = 0
-    label = ",".join(SLIP_FIELDS)
     out = _writer(out_bag, storage)
     written = 0
+    ts = typestore()
     with out:
         conn = {}
         for w, prefix in prefix_of.items():
@@ -157,32 +135,31 @@ def replay(in_bag: str, cfg: dict, out_bag: str, storage: str = "mcap",
             out.write(in_conn[topic], logtime, raw)
         shown = [-5]
         for k, now in enumerate(ticks):
-            while next_input < len(inputs) and inputs[next_input][3][0] <= now:
-                feed(inputs[next_input])
+            while next_input < len(inputs) and inputs[next_input][0] <= now:
+                _, _, w, kind, data, _ = inputs[next_input]
+                if kind == "state":
+                    path.add_state(w, data, now)
+                else:
+                    path.on_load(w, data)
                 next_input += 1
-            n = service.advance_to(now)
+            n = path.advance_to(now)
             if progress and len(ticks) > 2000:
                 _progress("tire-bag replay: model", k + 1, len(ticks), shown)
             if n <= 0:
                 continue
-            stamp = service.model_ns
-            for w, ch in service.wheels.items():
-                if ch.output is None or not ch.steps or (w, "wrench") not in conn:
-                    continue
-                o = ch.output            # the node's encoders: the same bytes it publishes
-                fw, mw = wheel_frame_wrench(o, ch.sample)
-                out.write(conn[(w, "wrench")], stamp, cdr.encode_wrench_stamped(
-                    stamp, cfg["wheel_cfg"][w]["frame"], fw, mw))
-                out.write(conn[(w, "contact_wrench")], stamp, cdr.encode_wrench_stamped(
-                    stamp, f"{w}_contact", o.force, o.moment))
-                out.write(conn[(w, "slip")], stamp, cdr.encode_float64_multiarray(
-                    label, slip_values(o, stamp)))
-                written += 3
+            stamp = path.grid.model_ns
+            for w, encoded in path.encoded_outputs():
+                for kind, raw in encoded.items():
+                    out.write(conn[(w, kind)], stamp, raw)
+                    written += 1
     elapsed = time.perf_counter() - started
-    return {"inputs": len(inputs), "rejected": rejected[0], "ticks": len(ticks),
+    rejected = sum(st.rejected_total for st in path.stats.values())
+    return {"inputs": len(inputs), "rejected": rejected, "ticks": len(ticks),
             "outputs": written, "seconds": elapsed,
             "bag_seconds": (last - first) * 1e-9,
-            "wheels": sorted(prefix_of)}
+            "wheels": sorted(prefix_of),
+            "rejected_by_kind": {w: dict(st.rejected) for w, st in path.stats.items()
+                                 if st.rejected}}
 
 
 def _writer(path, storage):

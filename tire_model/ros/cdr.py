@@ -63,6 +63,16 @@ def decode_odometry(buf: bytes):
             twist[3:6])
 
 
+def decode_wrench_stamped(buf: bytes):
+    """(stamp_ns, frame_id, force, torque) of a serialized ``geometry_msgs/WrenchStamped``.
+    Raises CdrError."""
+    r = _Reader(buf)
+    sec, nsec = r.unpack("iI", 8, 4)
+    frame_id = r.string()
+    w = r.unpack("6d", 48, 8)
+    return sec * 1_000_000_000 + nsec, frame_id, w[0:3], w[3:6]
+
+
 class _Writer:
     __slots__ = ("parts", "size")
 

@@ -1,0 +1,233 @@
+"""The one path between wire messages and the tire grid, for ``tire_node`` and ``tire-bag replay``.
+
+Both adapters hand this class the serialized bytes they receive or read, and publish or
+write the bytes it encodes; neither checks, converts or encodes anything itself. That is
+what makes a node and a replay of the same inputs equal to the bit. No rclpy here: the
+codecs are :mod:`tire_model.ros.cdr`.
+
+Inputs (README "ROS 2 node"):
+
+- ``wheels/<w>/state`` (``nav_msgs/Odometry``): rejected when undecodable, in another
+  ``header.frame_id`` than ``world_frame`` or ``child_frame_id`` than the wheel's frame,
+  stamped more than ``max_input_lead_s`` ahead of the clock (once the model clock runs), with ``load_source: topic`` before
+  any load arrived, or outside the input limits (:class:`~tire_model.tire_grid.InputLimits`);
+- ``wheels/<w>/load`` (``geometry_msgs/WrenchStamped``, ``force.z``): rejected when
+  undecodable, not finite, negative, or above ``load_fnomin`` x FNOMIN.
+
+Every rejection is counted per wheel and kind, and the last reason kept, for
+``/diagnostics``.
+"""
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass, field
+
+from .. import node_config
+from ..node_config import NodeConfig
+from ..tire_grid import (LIMITS, SLIP_FIELDS, InputRejected, TireGrid, WheelSample,
+                         sample_from_wheel_state, slip_values, wheel_frame_wrench)
+from ..tire_properties import TireParameters
+from ..transient import TIRE_FLAGS
+from . import cdr
+
+SLIP_LABEL = ",".join(SLIP_FIELDS)
+OUTPUT_TOPICS = ("wrench", "contact_wrench", "slip")
+LIMITED = 31            # MFResult flag bits of inputs limited to the .tir ranges
+OK, WARN, ERROR = 0, 1, 2       # diagnostic_msgs/DiagnosticStatus levels
+
+
+@dataclass
+class InputStats:
+    """Counts of one wheel's inputs."""
+
+    received: int = 0
+    rejected: Counter = field(default_factory=Counter)     # kind -> count
+    reason: str = ""                                       # the last rejection's message
+    limited: int = 0                                       # outputs with inputs limited
+
+    @property
+    def rejected_total(self) -> int:
+        return sum(self.rejected.values())
+
+
+def _flag_names(bits: int) -> str:
+    return ",".join(k for k, v in TIRE_FLAGS.items() if bits & v) or "none"
+
+
+class MessagePath:
+    """Serialized inputs into a :class:`TireGrid`, its outputs into serialized messages.
+
+    ``on_reject(wheel, kind, message)`` is called for every rejected input (the node logs
+    the first and every thousandth).
+    """
+
+    def __init__(self, cfg: NodeConfig, tir: dict[str, TireParameters], on_reject=None):
+        self.cfg = cfg
+        self.tir = tir
+        self.grid = node_config.build_grid(cfg, tir)
+        self.stats = {w: InputStats() for w in cfg.wheel_names}
+        self.on_reject = on_reject
+        self._load: dict[str, float | None] = {w: None for w in cfg.wheel_names}
+        self._frame = {w.name: w.frame for w in cfg.wheels}
+        self._contact = {w: f"{w}_contact" for w in cfg.wheel_names}
+        self._max_lead_ns = int(round(cfg.max_input_lead_s * 1e9))
+
+    # --- configuration -------------------------------------------------------------------
+    def reconfigure(self, cfg: NodeConfig) -> None:
+        """Apply changed run-time parameters (validated already: NodeConfig.replace)."""
+        old, self.cfg = self.cfg, cfg
+        if (old.model, old.friction_scale) != (cfg.model, cfg.friction_scale):
+            self.grid.replace_tires(node_config.make_tires(cfg, self.tir))
+        if old.input_timeout_s != cfg.input_timeout_s:
+            self.grid.set_input_timeout(cfg.input_timeout_s)
+
+    # --- inputs --------------------------------------------------------------------------
+    def _reject(self, wheel: str, kind: str, message: str) -> None:
+        st = self.stats[wheel]
+        st.rejected[kind] += 1
+        st.reason = message
+        if self.on_reject is not None:
+            self.on_reject(wheel, kind, message)
+
+    def decode_state(self, raw: bytes):
+        """The fields of a serialized wheel state, or None if it does not decode."""
+        try:
+            return cdr.decode_odometry(raw)
+        except cdr.CdrError:
+            return None
+
+    def on_state(self, wheel: str, raw: bytes, now_ns: int | None) -> WheelSample | None:
+        """A serialized ``nav_msgs/Odometry`` of ``wheel`` received at clock ``now_ns``
+        (None: unknown): buffered in the grid, or rejected (None)."""
+        return self.add_state(wheel, self.decode_state(raw), now_ns)
+
+    def add_state(self, wheel: str, decoded, now_ns: int | None) -> WheelSample | None:
+        """As :meth:`on_state`, for a state decoded by :meth:`decode_state`."""
+        self.stats[wheel].received += 1
+        if decoded is None:
+            self._reject(wheel, "undecodable", "undecodable wheel state (not a CDR "
+                         "nav_msgs/Odometry)")
+            return None
+        stamp, frame_id, child, pos, quat, lin, ang = decoded
+        cfg = self.cfg
+        if frame_id != cfg.world_frame:
+            self._reject(wheel, "frame_id", f"header.frame_id {frame_id!r} is not the world "
+                         f"frame {cfg.world_frame!r}")
+            return None
+        if child != self._frame[wheel]:
+            self._reject(wheel, "child_frame_id", f"child_frame_id {child!r} is not "
+                         f"{self._frame[wheel]!r}")
+            return None
+        # ahead of the model clock: only once there is one (before the first tick a node on
+        # /clock may still be at time 0)
+        if now_ns is not None and self.grid.model_ns is not None and \
+                stamp - now_ns > self._max_lead_ns:
+            self._reject(wheel, "stamp_ahead", f"stamped {(stamp - now_ns) * 1e-9:.6g} s ahead "
+                         f"of the clock (max_input_lead_s {cfg.max_input_lead_s:g})")
+            return None
+        fz = None
+        if cfg.load_source == "topic":
+            fz = self._load[wheel]
+            if fz is None:
+                self._reject(wheel, "no_load", f"no prescribed load received yet on "
+                             f"wheels/{wheel}/load")
+                return None
+        try:
+            sample = sample_from_wheel_state(stamp, pos, quat, lin, ang,
+                                             self.tir[wheel].UNLOADED_RADIUS,
+                                             cfg.road_height, fz)
+        except InputRejected as exc:
+            self._reject(wheel, exc.kind, str(exc))
+            return None
+        self.grid.add_sample(wheel, sample)
+        return sample
+
+    def on_load(self, wheel: str, raw: bytes) -> bool:
+        """A serialized ``geometry_msgs/WrenchStamped`` prescribing ``wheel``'s load."""
+        try:
+            fz = cdr.decode_wrench_stamped(raw)[2][2]
+        except cdr.CdrError:
+            self._reject(wheel, "undecodable", "undecodable load (not a CDR "
+                         "geometry_msgs/WrenchStamped)")
+            return False
+        return self.set_load(wheel, fz)
+
+    def set_load(self, wheel: str, fz: float) -> bool:
+        limit = LIMITS.load_fnomin * self.tir[wheel].FNOMIN
+        if not (math.isfinite(fz) and 0.0 <= fz <= limit):
+            self._reject(wheel, "load", f"prescribed load {fz!r} N is not a force in "
+                         f"[0, {limit:g}] N ({LIMITS.load_fnomin:g} FNOMIN)")
+            return False
+        self._load[wheel] = fz
+        return True
+
+    # --- outputs -------------------------------------------------------------------------
+    def advance_to(self, now_ns: int) -> int:
+        """Advance the grid (TireGrid.advance_to)."""
+        return self.grid.advance_to(now_ns)
+
+    def encoded_outputs(self):
+        """(wheel, {topic kind: bytes}) of every wheel that stepped, at the grid's model time:
+        ``wrench`` about the wheel centre in the wheel frame, ``contact_wrench`` in ISO-W
+        about the contact point, ``slip`` the SLIP_FIELDS."""
+        stamp = self.grid.model_ns
+        for w, ch in self.grid.wheels.items():
+            o = ch.output
+            if o is None or not ch.steps:
+                continue
+            if o.flags & LIMITED:
+                self.stats[w].limited += 1
+            fw, mw = wheel_frame_wrench(o, ch.sample)
+            yield w, {
+                "wrench": cdr.encode_wrench_stamped(stamp, self._frame[w], fw, mw),
+                "contact_wrench": cdr.encode_wrench_stamped(stamp, self._contact[w], o.force,
+                                                            o.moment),
+                "slip": cdr.encode_float64_multiarray(SLIP_LABEL, slip_values(o, stamp)),
+            }
+
+    # --- diagnostics ---------------------------------------------------------------------
+    def status(self, wheel: str, now_ns: int, late_ticks: int = 0) -> tuple[int, str, dict]:
+        """(level OK/WARN/ERROR, message, key values) of a wheel for ``/diagnostics``."""
+        ch = self.grid.wheels[wheel]
+        st = self.stats[wheel]
+        o = ch.output
+        level, msgs = OK, []
+        if not ch.samples and o is None:
+            level, msgs = ERROR, ["no input received" if not st.received
+                                  else "no valid input received"]
+        elif self.grid.is_stale(wheel, now_ns):
+            level, msgs = WARN, [f"stale input (none in the last {self.cfg.input_timeout_s:g} s)"]
+        if st.rejected:
+            level = max(level, WARN)
+            kinds = ", ".join(f"{k} {n}" for k, n in sorted(st.rejected.items()))
+            msgs.append(f"{st.rejected_total} inputs rejected ({kinds}; last: {st.reason})")
+        if ch.model_resets:
+            level = max(level, WARN)
+            msgs.append(f"{ch.model_resets} tyre resets after a non-finite state")
+        if o is not None and o.flags & TIRE_FLAGS["airborne"]:
+            level = max(level, WARN)
+            msgs.append("airborne")
+        if o is not None and o.flags & LIMITED:
+            level = max(level, WARN)
+            msgs.append(f"input outside the .tir validity ranges ({_flag_names(o.flags & LIMITED)})")
+        if late_ticks:
+            msgs.append(f"{late_ticks} late ticks")
+        if ch.late:
+            level = max(level, WARN)
+            msgs.append(f"{ch.late} inputs arrived after their time had been stepped")
+        if ch.overflow:
+            level = max(level, WARN)
+            msgs.append(f"{ch.overflow} inputs dropped from a full buffer")
+        values = {"received": st.received, "rejected": st.rejected_total,
+                  **{f"rejected_{k}": n for k, n in sorted(st.rejected.items())},
+                  "superseded": ch.superseded, "dropped": ch.overflow,
+                  "tyre_resets": ch.model_resets, "limited_outputs": st.limited,
+                  "late_ticks": late_ticks, "clock_jumps": self.grid.clock_jumps,
+                  "model_steps": ch.steps, "model_time": self.grid.model_ns,
+                  "late_inputs": ch.late, "tir": self.tir[wheel].path}
+        if o is not None:
+            values.update(fz=f"{o.fz:.1f}", kappa=f"{o.kappa:.4f}", alpha=f"{o.alpha:.4f}",
+                          fx=f"{o.fx:.1f}", fy=f"{o.fy:.1f}", mz=f"{o.mz:.2f}",
+                          flags=_flag_names(o.flags))
+        return level, "; ".join(msgs) or "OK", values
