@@ -5,6 +5,8 @@ import shutil
 import signal
 import subprocess
 import sys
+import threading
+import time
 
 import pytest
 
@@ -131,8 +133,28 @@ def test_config_yaml_matches_node_defaults(cfg):
     assert tuple(cfg.wheel_names) == node_config.DEFAULT_WHEELS
 
 
+def _start_collecting(proc):
+    """Lines of a subprocess's output, collected by a thread (the pipe never fills)."""
+    lines = []
+    thread = threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True)
+    thread.start()
+    return lines, thread
+
+
+def _wait_for_line(lines, text, timeout, proc):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if any(text in line for line in list(lines)):
+            return
+        if proc.poll() is not None:
+            break
+        time.sleep(0.05)
+    raise AssertionError(f"no {text!r} within {timeout} s:\n{''.join(lines)}")
+
+
 def test_live_node_recorded_equals_offline_replay(tmp_path, replayed):
-    """Play the golden inputs into tire_node on /clock, record its outputs, compare."""
+    """Play the golden inputs into tire_node on /clock, record its outputs, compare: every
+    one of the 4800 messages, exactly."""
     pytest.importorskip("rclpy")
     from .ros_harness import _domains, ros_env
     env = ros_env(next(_domains) % 200 + 1)
@@ -145,23 +167,46 @@ def test_live_node_recorded_equals_offline_replay(tmp_path, replayed):
     rec = subprocess.Popen([py, "-m", "tire_model.cli.bag", "record", recorded, "--topics",
                             *OUTPUT_TOPICS, "--discovery", "20"], env=env,
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    rec_lines, rec_thread = _start_collecting(rec)
     try:
+        _wait_for_line(rec_lines, "tire-bag record: recording 6 topics", 60, rec)
+        # half speed: the machine is shared; when other processes starve tire_node for
+        # longer than the playback runs ahead of /clock (--clock-lead), inputs reach it late
         play = subprocess.run([py, "-m", "tire_model.cli.bag", "play", GOLDEN, "--clock",
-                               "--topics", *INPUT_TOPICS, "--discovery", "20"], env=env,
+                               "--rate", "0.5", "--topics", *INPUT_TOPICS,
+                               "--discovery", "30"], env=env,
                               capture_output=True, text=True, timeout=120)
         assert play.returncode == 0, play.stderr
+        assert "/wheels/front_left/state -> tire_node" in play.stderr
     finally:
         rec.send_signal(signal.SIGINT)
-        rec_out = rec.communicate(timeout=30)[0]
+        rec.wait(timeout=30)
+        rec_thread.join(10)
         node.send_signal(signal.SIGINT)
         node_out = node.communicate(timeout=30)[0]
+    rec_out = "".join(rec_lines)
     assert rec.returncode == 0, rec_out
     assert node.returncode == 0, node_out
-    comp = bag_files.compare(replayed, recorded, OUTPUT_TOPICS, atol=1e-9, rtol=1e-9)
-    worst = max(d.max_abs for d in comp.fields.values())
-    matched = sum(comp.matched.values())
-    print(f"live vs offline: {matched} messages matched by stamp, largest difference "
-          f"{worst:.3g}; only offline {sum(len(v) for v in comp.missing.values())}, only "
-          f"live {sum(len(v) for v in comp.extra.values())}")
-    assert not comp.regression(allow_missing=True)
-    assert matched >= 0.9 * 4800                 # a few /clock messages may be lost
+    assert "4800 of 4800 received messages written on 6 topics" in rec_out, rec_out
+    assert "nothing dropped" in rec_out
+    comp = bag_files.compare(replayed, recorded, OUTPUT_TOPICS, atol=0.0, rtol=0.0)
+    assert comp.compared == OUTPUT_TOPICS
+    assert all(comp.matched[t] == 800 for t in OUTPUT_TOPICS), comp.matched
+    assert not comp.regression(), {k: (d.max_abs, d.violations) for k, d in comp.fields.items()
+                                   if d.violations}
+
+
+def test_play_waits_for_the_node_and_says_so(tmp_path):
+    """With no tire_node in the graph, play fails after its timeout with a clear message
+    naming the node it waited for."""
+    pytest.importorskip("rclpy")
+    from .ros_harness import _domains, ros_env
+    env = ros_env(next(_domains) % 200 + 1)
+    play = subprocess.run([sys.executable, "-m", "tire_model.cli.bag", "play", GOLDEN,
+                           "--clock", "--topics", *INPUT_TOPICS, "--discovery", "1.5"],
+                          env=env, capture_output=True, text=True, timeout=60)
+    assert play.returncode == 2, play.stderr
+    lines = play.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in play.stderr
+    assert "not played: after 1.5 s, no subscription of node 'tire_node'" in lines[0]
+    assert GOLDEN in lines[0]

@@ -143,6 +143,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("in_bag")
     p.add_argument("--clock", action="store_true", help="publish /clock for use_sim_time")
     p.add_argument("--rate", type=float, default=1.0, help="playback speed factor")
+    p.add_argument("--clock-lead", type=float, default=0.1, metavar="S",
+                   help="with --clock: messages go out S seconds of bag time before /clock "
+                   "reaches their log time (default 0.1)")
     p.add_argument("--topics", nargs="+", help="only these topics")
     p.add_argument("--wait-for", nargs="+", default=["tire_node"], metavar="NODE",
                    help="nodes whose subscriptions must be matched before playing (name, or "

@@ -1,10 +1,13 @@
 """``tire-bag record`` and ``play``: the parts of ``tire-bag`` that talk to a live ROS 2 graph."""
 from __future__ import annotations
 
+import atexit
 import importlib
+import os
 import re
 import signal
 import sys
+import tempfile
 import time
 
 from . import bag_files, bag_storage
@@ -169,6 +172,29 @@ def record(args) -> int:
 
 
 # --- play ------------------------------------------------------------------------------------
+ACK_TIMEOUT_S = 1.0
+# Fast DDS writers ask for acknowledgements every 3 s by default, so wait_for_all_acked takes
+# that long; this process's writers ask every millisecond (an acknowledgement then takes
+# about 7 ms, the reader's response delay). Used only when the user set no profile of theirs.
+_ACK_PROFILE = """<?xml version="1.0" encoding="UTF-8"?>
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"><profiles>
+<data_writer profile_name="tire_bag_play" is_default_profile="true"><times><heartbeatPeriod>
+<sec>0</sec><nanosec>1000000</nanosec></heartbeatPeriod></times></data_writer>
+</profiles></dds>
+"""
+
+
+def _fast_acknowledgements() -> None:
+    if any(k in os.environ for k in ("FASTRTPS_DEFAULT_PROFILES_FILE",
+                                     "FASTDDS_DEFAULT_PROFILES_FILE")):
+        return
+    fd, path = tempfile.mkstemp(prefix="tire_bag_play_", suffix=".xml")
+    with os.fdopen(fd, "w") as fh:
+        fh.write(_ACK_PROFILE)
+    atexit.register(os.unlink, path)
+    os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] = path
+
+
 def _matches(info, name: str) -> bool:
     full = (info.node_namespace.rstrip("/") + "/" + info.node_name)
     return full == name if name.startswith("/") else info.node_name == name
@@ -224,6 +250,8 @@ def play(args) -> int:
         reader.close()
     if not messages:
         raise BagError(f"{args.in_bag}: no messages to play")
+    if args.clock:
+        _fast_acknowledgements()
     rclpy, stop = _ros()
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from rosgraph_msgs.msg import Clock
@@ -244,34 +272,52 @@ def play(args) -> int:
         subs = [i.node_name for i in node.get_subscriptions_info_by_topic(topic)]
         _say(f"tire-bag play: {topic} -> {', '.join(subs) or 'no subscriber'}")
     time.sleep(0.3)       # matched here; let the other side's reader finish matching us too
-    t0, start = messages[0][1], time.monotonic()
-    last_time = None
+    # What goes out when: the messages at their log time, and with --clock each distinct log
+    # time T as /clock = T at T + clock_lead, after that time's messages (sorted after them).
+    events = [(t, 0, topic, raw) for topic, t, raw in messages]
+    if clock is not None:
+        lead = int(args.clock_lead * 1e9)
+        events += [(t + lead, 1, None, t) for t in sorted({t for _, t, _ in messages})]
+        events.sort(key=lambda e: (e[0], e[1]))
+    t0, start = events[0][0], time.monotonic()
 
     def publish_clock(t_ns):
         c = Clock()
         c.clock.sec, c.clock.nanosec = divmod(t_ns, 1_000_000_000)
         clock.publish(c)
-    n = 0
-    for topic, logtime, raw in messages:
+    from rclpy.duration import Duration
+    ack_timeout = Duration(seconds=ACK_TIMEOUT_S)
+    n, unacked, sent = 0, 0, set()
+    last_clock = None
+    for when, is_clock, topic, payload in events:
         if stop:
             break
-        wait = start + (logtime - t0) * 1e-9 / args.rate - time.monotonic()
+        wait = start + (when - t0) * 1e-9 / args.rate - time.monotonic()
         if wait > 0:
             time.sleep(wait)
-        if clock is not None and last_time is not None and logtime != last_time:
-            # the clock reaches a time only after that time's messages went out one
-            # playback step earlier: a node on /clock never steps past an unsent input
-            publish_clock(last_time)
-        pubs[topic].publish(raw)
-        last_time = logtime
-        n += 1
-    if clock is not None and last_time is not None and not stop:
-        time.sleep(0.05)
-        publish_clock(last_time)
-        for _ in range(20):          # /clock is taken best effort: say the end twice
+        if is_clock:
+            # The clock reaches a time only after every reliable subscriber acknowledged
+            # the messages sent so far, and --clock-lead later: DDS keeps no order between
+            # topics (on a loaded machine /clock overtook wheel states by 40 ms), so
+            # "published before" is not enough for a node never to step past an input.
+            for name in sent:
+                if not pubs[name].wait_for_all_acked(ack_timeout):
+                    unacked += 1
+            sent.clear()
+            publish_clock(payload)
+            last_clock = payload
+        else:
+            pubs[topic].publish(payload)
+            sent.add(topic)
+            n += 1
+    if last_clock is not None and not stop:
+        for _ in range(20):          # /clock is taken best effort: say the end again
             time.sleep(0.05)
-            publish_clock(last_time)
+            publish_clock(last_clock)
     node.destroy_node()
     rclpy.try_shutdown()
+    if unacked:
+        _say(f"tire-bag play: WARNING: {unacked} times a subscriber did not acknowledge within "
+             f"{ACK_TIMEOUT_S:g} s before the clock moved on: inputs may have arrived late")
     _say(f"tire-bag play: {n} messages from {args.in_bag}")
     return 0
