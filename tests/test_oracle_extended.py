@@ -145,14 +145,19 @@ def test_pac2002_file_keeps_the_book_trail_and_arm(tmp_path):
         assert np.abs(getattr(res, ours) - d[theirs]).max() <= TOL
 
 
-def test_readme_point_of_the_lfzo_decision():
-    """The point the README quotes (Fz 10 kN, alpha -6 deg, gamma 3 deg, kappa 0.1):
-    MF-Tyre form equals MFeval, the PAC2002 form differs by the amount stated there."""
+def test_readme_point_of_the_lfzo_decision(tmp_path):
+    """The point the README quotes (Fz 10 kN, kappa 0, alpha -6 deg, gamma 3 deg): the
+    MF-Tyre form gives MFeval's -177.74 N m, the same numbers as a PAC2002 file give the
+    book's -203.80 N m (trail 0.034804 m against 0.029583 m = 0.85 x 0.034804)."""
     d = load_oracle("MagicFormula52_scaled_useMode111.csv.gz")
     row = d[(d["in_Fz_N"] == 10000) & (d["in_alpha_deg"] == -6) & (d["in_gamma_deg"] == 3)
-            & (np.abs(d["in_kappa"] - 0.1) < 1e-12)]
+            & (d["in_kappa"] == 0.0)]
     assert len(row) == 1
-    c = mf.Coefficients(tire_properties.load(
-        shared_path("oracle", "mfeval", "MagicFormula52_scaled.tir")), use_mode=4)
-    r = mf.evaluate(c, 10000, 0.1, math.radians(-6), math.radians(3), 16.6)
+    src = shared_path("oracle", "mfeval", "MagicFormula52_scaled.tir")
+    args = (10000.0, 0.0, math.radians(-6), math.radians(3), 16.6)
+    r = mf.evaluate(mf.Coefficients(tire_properties.load(src), use_mode=4), *args)
     assert r.mz == pytest.approx(row["Mz"][0], abs=1e-6)
+    assert r.mz == pytest.approx(-177.7416, abs=1e-4) and r.t == pytest.approx(0.029583, abs=1e-6)
+    pac = tire_properties.load(_with_format(src, str(tmp_path / "pac.tir"), True))
+    r = mf.evaluate(mf.Coefficients(pac, use_mode=4), *args)
+    assert r.mz == pytest.approx(-203.8028, abs=1e-4) and r.t == pytest.approx(0.034804, abs=1e-6)

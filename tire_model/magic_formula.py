@@ -178,7 +178,12 @@ def _build(xp):
             Fz_mz = (u_fz > 0.0) * maximum(Fz, c.FZMIN)         # [T] Mz uses Fz >= FZMIN
         else:
             smooth, lowload, Fz, Fz_mz, flags = 1.0, 1.0, u_fz, u_fz, 0 * u_fz
-        dirn = sgn1(vx)                                         # offsets turn with travel
+        # Reversing (README "Driving backwards"): what acts like a steer angle or opposes
+        # the travel turns with sgn(Vx): S_Hx, S_Vx, the ply-steer shift PHY1/PHY2 of S_Hy,
+        # the trail (cos alpha' < 0) and D_r (4.E47). Camber thrust (PHY3, PVY3/PVY4, K_yg)
+        # and the conicity-like force PVY1/PVY2 of S_Vy keep their sign: the lean of the
+        # contact path and the cone of the tyre do not change with the direction of travel.
+        dirn = sgn1(vx)
 
         # ---- basic quantities [P] 4.E1-4.E8 ------------------------------------------
         Fz0p = c.FZ0P
@@ -263,18 +268,18 @@ def _build(xp):
                 bh = Bhp * r0phi
                 SHyp = Dhp * sin(Chp * atan(bh - Ehp * (bh - atan(bh))))        # 4.E80
                 zeta4 = 1.0 + SHyp - SVyg / Kyap                # 4.E84
-                SHy = ((c.PHY1 + c.PHY2 * dfz) * c.LHY + zeta4 - 1.0) * smooth * dirn
+                SHy = ((c.PHY1 + c.PHY2 * dfz) * c.LHY * dirn + zeta4 - 1.0) * smooth
             else:
-                SHy = ((c.PHY1 + c.PHY2 * dfz) * c.LHY
-                       + (Kyg0 * gy - SVyg) / Kyap) * smooth * dirn               # 4.E27
+                SHy = ((c.PHY1 + c.PHY2 * dfz) * c.LHY * dirn
+                       + (Kyg0 * gy - SVyg) / Kyap) * smooth                      # 4.E27
             svy = Fz * (c.PVY1 + c.PVY2 * dfz) * c.LVY * lmuy
             if c.TURN_SLIP:
                 svy = svy * zeta2
-            SVy = (svy + SVyg) * smooth * dirn                                    # 4.E29
+            SVy = (svy + SVyg) * smooth                                           # 4.E29
         else:
-            SHy = ((c.PHY1 + c.PHY2 * dfz) * c.LHY + c.PHY3 * gy) * smooth * dirn  # [A] S_Hy
+            SHy = ((c.PHY1 + c.PHY2 * dfz) * c.LHY * dirn + c.PHY3 * gy) * smooth  # [A] S_Hy
             SVy = (Fz * ((c.PVY1 + c.PVY2 * dfz) * c.LVY + (c.PVY3 + c.PVY4 * dfz) * gy)
-                   * lmuy * smooth * dirn)                      # [A] S_Vy
+                   * lmuy * smooth)                             # [A] S_Vy
         ay = alpha + SHy                                        # 4.E20
         Cy = c.CY                                               # 4.E21
         muy = ((c.PDY1 + c.PDY2 * dfz) * (1.0 + c.PPY3 * dpi + c.PPY4 * dpi * dpi)
@@ -375,7 +380,7 @@ def _build(xp):
         if c.MF6:   # F'y = G_yk Fy0 at gamma = 0: 4.E74, 4.E71-4.E72
             Kya0 = kya(c, Fz, 0.0, dpi)
             SHy0 = (c.PHY1 + c.PHY2 * dfz) * c.LHY * smooth * dirn
-            SVy0 = Fz * (c.PVY1 + c.PVY2 * dfz) * c.LVY * lmuy * smooth * dirn
+            SVy0 = Fz * (c.PVY1 + c.PVY2 * dfz) * c.LVY * lmuy * smooth
             ay0 = alpha + SHy0
             Dy0 = (c.PDY1 + c.PDY2 * dfz) * (1.0 + c.PPY3 * dpi + c.PPY4 * dpi * dpi) * lmuy * Fz
             Ey0 = minimum((c.PEY1 + c.PEY2 * dfz) * (1.0 - c.PEY3 * sign(ay0)) * c.LEY, 1.0)
