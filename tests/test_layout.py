@@ -40,7 +40,8 @@ def test_only_the_ros_subpackage_imports_ros():
 
 def test_everything_outside_ros_imports_without_rclpy():
     names = [name for _, name in _modules() if not name.startswith("tire_model.ros")]
-    names += ["tire_model.ros.cdr", "tire_model.ros.bag_files"]   # rclpy-free by design
+    names += ["tire_model.ros.cdr", "tire_model.ros.messages",
+              "tire_model.ros.bag_files"]   # rclpy-free by design
     code = ("import importlib, sys\n"
             f"for n in {names!r}:\n"
             "    importlib.import_module(n)\n"
