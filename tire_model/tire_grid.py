@@ -258,17 +258,16 @@ def sample_from_wheel_state(stamp_ns: int, position, orientation_xyzw, linear, a
     (a ValueError) for non-finite values, a non-unit quaternion, or an input outside
     ``limits``; a wheel centre below the road surface (deeper than its unloaded radius).
     """
-    values = (*position, *orientation_xyzw, *linear, *angular)
-    if not all(math.isfinite(v) for v in values):
+    if not all(map(math.isfinite, (*position, *orientation_xyzw, *linear, *angular))):
         raise InputRejected("non_finite", "NaN or infinite value in pose or twist")
-    if max(abs(c) for c in position) > limits.position_m:
+    if max(map(abs, position)) > limits.position_m:
         raise InputRejected("position", f"wheel position {tuple(position)} m is beyond "
                             f"{limits.position_m:g} m")
-    speed = math.sqrt(sum(v * v for v in linear))
+    speed = math.hypot(*linear)
     if speed > limits.speed_mps:
         raise InputRejected("speed", f"wheel centre speed {speed:.6g} m/s is above "
                             f"{limits.speed_mps:g} m/s")
-    spin = math.sqrt(sum(w * w for w in angular))
+    spin = math.hypot(*angular)
     if spin > limits.spin_radps:
         raise InputRejected("spin", f"wheel angular velocity {spin:.6g} rad/s is above "
                             f"{limits.spin_radps:g} rad/s")
