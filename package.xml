@@ -7,14 +7,24 @@
   <maintainer email="tire_model@example.com">tire_model developers</maintainer>
   <license>BSD-3-Clause</license>
 
+  <!-- Every module that tire_model/ imports, checked by tests/test_install.py. README
+       "Install" says why each is there. -->
+  <!-- ROS 2 (tire_node, tire-demo, tire-bag record/play) -->
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <!-- the core -->
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-numba</exec_depend>
+  <!-- figures (tire-rig, tire-demo, tire-bag compare plot) -->
   <exec_depend>python3-matplotlib</exec_depend>
+  <!-- tire-bag: the node YAML. rosbags (and mcap) have no rosdep key: README "Install"
+       has the pip step (pip install rosbags). -->
+  <exec_depend>python3-yaml</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -14,20 +14,27 @@ setup(
         ("share/" + package_name, ["package.xml"]),
         ("share/" + package_name + "/config", glob("config/*")),
     ],
-    # ROS 2 packages (rclpy, message packages) come from the ROS install or the
-    # ros-jazzy-* wheels in requirements.txt, never from here.
-    install_requires=["setuptools", "numpy"],
+    # The core (tire-eval, tire-rig --no-plot, tire_model.* without ros/): numpy for the
+    # equations, numba for the compiled model. README "Dependencies" says why each is there.
+    install_requires=["setuptools", "numpy", "numba"],
+    extras_require={
+        "plot": ["matplotlib"],                  # tire-rig/tire-demo figures, compare --plot
+        "bags": ["rosbags", "PyYAML"],           # tire-bag; PyYAML reads the node YAML
+        # rclpy and the messages, for a venv without a sourced ROS 2 Jazzy (colcon users
+        # get them from ROS through package.xml instead)
+        "ros": ["ros-jazzy-rclpy[fastrtps]", "ros-jazzy-common-interfaces"],
+        "test": ["pytest"],
+    },
     zip_safe=True,
     maintainer="tire_model developers",
     maintainer_email="tire_model@example.com",
     description="Transient Magic Formula tire-force node for ROS 2",
     license="BSD-3-Clause",
-    tests_require=["pytest"],
     entry_points={
         "console_scripts": [
             "tire-eval = tire_model.cli.evaluate:main",
             "tire-rig = tire_model.cli.rig:main",
-            "tire_node = tire_model.ros.node:main",
+            "tire_node = tire_model.cli.node:main",
             "tire-demo = tire_model.ros.demo:main",
             "tire-bag = tire_model.cli.bag:main",
         ],

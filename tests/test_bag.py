@@ -8,11 +8,15 @@ import sys
 
 import pytest
 
-from tire_model.cli import bag
+for _module in ("rosbags", "yaml"):
+    pytest.importorskip(_module, reason=f"{_module} not installed: pip install "
+                        "'tire_model[bags]' (scripts/setup.sh installs it)")
 
-from tire_model.ros import bag_files
+from tire_model.cli import bag  # noqa: E402
 
-from tire_model import node_config, tire_properties
+from tire_model.ros import bag_files  # noqa: E402
+
+from tire_model import node_config, tire_properties  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 GOLDEN = os.path.join(ROOT, "tests", "data", "golden_report")

@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .. import node_config
+from .. import extras, node_config
 from ..ros import bag_files
 from ..tir_reader import TirError
 
@@ -81,6 +81,12 @@ def cmd_check(args) -> int:
     return 1 if problems else 0
 
 
+# the optional modules each command imports (README "Dependencies")
+NEEDS = {"record": ("rclpy", "rosbags"), "play": ("rclpy", "rosbags"),
+         "replay": ("yaml", "rosbags"), "compare": ("rosbags",), "check": ("rosbags", "yaml")}
+
+
+@extras.cli("tire-bag")
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="tire-bag", description=__doc__.split("\n\n")[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -125,6 +131,8 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if getattr(args, "rate", 1.0) <= 0:
         ap.error("--rate must be positive")
+    extras.require(f"tire-bag {args.cmd}", *NEEDS[args.cmd],
+                   *(("matplotlib",) if getattr(args, "plot", None) else ()))
     try:
         return args.func(args)
     except (bag_files.BagError, node_config.ConfigError, TirError) as exc:

@@ -17,7 +17,7 @@ import sys
 
 import numpy as np
 
-from .. import frames, magic_formula as mf, tire_properties
+from .. import extras, frames, magic_formula as mf, tire_properties
 from ..tir_reader import TirError
 
 INPUTS = ("fz", "kappa", "alpha", "gamma", "vx")
@@ -105,6 +105,7 @@ def run(tir: str, input_csv: str, output_csv: str, use_mode: int | None = None,
     return len(cols["fz"])
 
 
+@extras.cli("tire-eval")
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="tire-eval", description=__doc__.split("\n\n")[0])
     ap.add_argument("--tir", required=True, help=".tir file, or the name of a shipped one")

@@ -28,7 +28,7 @@ import sys
 
 import numpy as np
 
-from .. import tire_properties
+from .. import extras, tire_properties
 from ..maneuvers import COLUMNS, MANEUVERS, run
 from ..tir_reader import TirError
 
@@ -82,6 +82,7 @@ def plot(maneuver: str, runs: dict[str, dict[str, np.ndarray]], out_dir: str,
     return paths
 
 
+@extras.cli("tire-rig")
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="tire-rig", description=__doc__.split("\n\n")[0],
                                  epilog="maneuvers: " + ", ".join(MANEUVERS))
@@ -95,6 +96,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="model written to the CSV (the figures show both)")
     ap.add_argument("--no-plot", action="store_true", help="CSV only")
     args = ap.parse_args(argv)
+    if not args.no_plot:
+        extras.require("tire-rig", "matplotlib", hint="or pass --no-plot for the CSV only")
     try:
         params = tire_properties.load(tire_properties.resolve(args.tir))
         os.makedirs(args.out, exist_ok=True)

@@ -22,16 +22,20 @@ import subprocess
 import sys
 import time
 
+from .. import extras
+
 DEG = math.pi / 180.0
 V = 16.6
 
 
+@extras.cli("tire-demo")
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="tire-demo", description=__doc__.split("\n\n")[0])
     ap.add_argument("--out", default="out/demo")
     ap.add_argument("--fz", type=float, default=8000.0, help="vertical load [N]")
     ap.add_argument("--duration", type=float, default=8.0, help="maneuver length [s]")
     args = ap.parse_args(argv)
+    extras.require("tire-demo", "rclpy", "matplotlib")
     os.environ.setdefault("ROS_DOMAIN_ID", "42")
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 
