@@ -12,21 +12,23 @@ from .. import extras, node_config
 USAGE = "usage: tire_node [-h] [--ros-args [--params-file FILE] [-p NAME:=VALUE] ...]"
 
 
-def _rule(default, rule) -> str:
-    if isinstance(rule, tuple) and rule and isinstance(rule[0], str):
-        return "one of " + "|".join(rule)
-    if isinstance(rule, tuple):
-        return f"in [{rule[0]:g}, {rule[1]:g}]"
-    return ""
-
-
 def _yaml(value) -> str:
-    return str(value).lower() if isinstance(value, bool) else repr(value)
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, tuple):
+        return "[" + ", ".join(value) + "]"
+    return repr(value)
 
 
-def _type(default) -> str:
-    return {bool: "bool", float: "double", str: "string", list: "string[]"}.get(
-        type(default), "string")
+def _describe(spec: node_config.ParamSpec) -> str:
+    kind = {bool: "bool", float: "double", str: "string", tuple: "string[]"}.get(
+        type(spec.default), "string")
+    parts = [kind, f"default {_yaml(spec.default)}"]
+    if spec.range:
+        parts.append(f"in [{spec.range[0]:g}, {spec.range[1]:g}]")
+    if spec.choices:
+        parts.append("one of " + "|".join(c or "''" for c in spec.choices))
+    return f"({', '.join(parts)}): {spec.description}"
 
 
 def help_text() -> str:
@@ -40,14 +42,11 @@ def help_text() -> str:
              "", "options:", "  -h, --help  show this help and exit (ROS is not started)",
              "", "parameters (set with --ros-args -p NAME:=VALUE or --params-file FILE; "
              "* = settable at run time):"]
-    for name, (default, text, rule, runtime) in node_config.GLOBAL.items():
-        extra = ", ".join(x for x in (f"default {_yaml(default)}", _rule(default, rule)) if x)
-        lines.append(f"  {name}{' *' if runtime else ''} ({_type(default)}, {extra}): {text}")
+    for name, spec in node_config.GLOBAL.items():
+        lines.append(f"  {name}{' *' if spec.runtime else ''} {_describe(spec)}")
     lines.append("per wheel, as <wheel>.<name> (e.g. front_left.tir):")
-    for name, (default, text) in node_config.PER_WHEEL.items():
-        shown = "" if default is None else f", default {_yaml(default)}"
-        lines.append(f"  <wheel>.{name} ({_type(default) if default is not None else 'string'}"
-                     f"{shown}): {text}")
+    for name, spec in node_config.PER_WHEEL.items():
+        lines.append(f"  <wheel>.{name}{' *' if spec.runtime else ''} {_describe(spec)}")
     lines += ["", "shipped config: share/tire_model/config/car4.yaml (colcon install), or "
               "car4.yaml by name for tire-bag replay."]
     return "\n".join(lines)
