@@ -20,8 +20,6 @@ import time
 from binascii import crc32
 from pathlib import Path
 
-import yaml
-
 ROS_DISTRO = "jazzy"
 LIVE_FLUSH_S = 0.05       # a recording loses at most this much to a kill -9 (plus its queue)
 SQLITE_BATCH = 1000       # messages per sqlite3 transaction, at most
@@ -369,6 +367,7 @@ def _reindex_mcap(bag: str, path: str) -> dict:
 
 
 def _reindex_sqlite(bag: str, path: str) -> dict:
+    import yaml
     try:
         con = sqlite3.connect(path)          # read-write: a hot journal is rolled back
         con.execute("PRAGMA integrity_check").fetchall()
@@ -418,6 +417,7 @@ def _reindex_sqlite(bag: str, path: str) -> dict:
 def metadata(bag: str) -> tuple[dict, list[str]]:
     """``rosbag2_bagfile_information`` of ``bag/metadata.yaml`` and what is wrong with it as
     rosbag2 Jazzy metadata (version 9). Raises BagError when there is nothing to check."""
+    import yaml
     meta_path = os.path.join(bag, "metadata.yaml")
     if not os.path.isdir(bag):
         raise BagError(f"{bag}: no such bag folder")
