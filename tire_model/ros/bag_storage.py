@@ -21,7 +21,7 @@ from binascii import crc32
 from pathlib import Path
 
 ROS_DISTRO = "jazzy"
-LIVE_FLUSH_S = 0.05       # a recording loses at most this much to a kill -9 (plus its queue)
+LIVE_FLUSH_S = 0.02       # a recording loses at most this much to a kill -9 (plus its queue)
 SQLITE_BATCH = 1000       # messages per sqlite3 transaction, at most
 
 
@@ -81,6 +81,10 @@ def _storage_classes():
 
         def __init__(self, *args, **kwargs):
             super().__init__(*args, **kwargs)
+            # no fsync per commit (it made the recorder fall behind by seconds): a crash of
+            # the process loses no committed data, the operating system has it; only a power
+            # loss could (rosbag2's own sqlite3 presets make the same trade)
+            self.conn.execute("PRAGMA synchronous=OFF")
             self._pending, self._opened = 0, None
 
         def add_connection(self, connection, offered_qos_profiles):

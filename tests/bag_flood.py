@@ -1,0 +1,65 @@
+"""A publisher for the recording tests and bench/bench_record.py (run as a script).
+
+    python -m tests.bag_flood STAMPS_FILE --topics N --rate HZ --duration S [--reliable]
+
+Publishes ``nav_msgs/Odometry`` wheel states on ``/wheels/w<i>/state`` (i < N) at HZ each,
+stamped with the wall clock, and on exit (SIGINT/SIGTERM or the end) writes every stamp it
+published, one per line, to STAMPS_FILE: the truth a recording is checked against.
+"""
+import argparse
+import signal
+import sys
+import time
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("stamps")
+    ap.add_argument("--topics", type=int, default=4)
+    ap.add_argument("--rate", type=float, default=400.0)
+    ap.add_argument("--duration", type=float, default=10.0)
+    ap.add_argument("--reliable", action="store_true")
+    ap.add_argument("--wait-subscribers", type=int, default=1)
+    args = ap.parse_args()
+    import rclpy
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    from rclpy.signals import SignalHandlerOptions
+    from tire_model.ros import cdr
+    stop = []
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.append(1))
+    from nav_msgs.msg import Odometry
+    node = rclpy.create_node("bag_flood")
+    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE if args.reliable
+                     else ReliabilityPolicy.BEST_EFFORT)
+    pubs = [node.create_publisher(Odometry, f"/wheels/w{i}/state", qos)
+            for i in range(args.topics)]
+    deadline = time.monotonic() + 30
+    while not stop and time.monotonic() < deadline and \
+            min(p.get_subscription_count() for p in pubs) < args.wait_subscribers:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    print("flood: publishing", flush=True)
+    period = 1.0 / args.rate
+    stamps = []
+    start = time.monotonic()
+    k = 0
+    pos, quat, lin, ang = (0.0, 0.0, 0.3), (0.0, 0.0, 0.0, 1.0), (10.0, 0.0, 0.0), (0.0, 30.0, 0.0)
+    while not stop and time.monotonic() - start < args.duration:
+        wait = start + k * period - time.monotonic()
+        if wait > 0:
+            time.sleep(wait)
+        for i, p in enumerate(pubs):
+            stamp = time.time_ns()
+            p.publish(cdr.encode_odometry(stamp, "odom", f"w{i}", pos, quat, lin, ang))
+            stamps.append(stamp)
+        k += 1
+    with open(args.stamps, "w") as fh:
+        fh.write("\n".join(map(str, stamps)))
+    node.destroy_node()
+    rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
