@@ -35,12 +35,24 @@ def cmd_play(args) -> int:
 def cmd_replay(args) -> int:
     cfg = node_config.from_yaml(config_path(args.config))
     res = bag_files.replay(args.in_bag, cfg, args.out, args.storage, args.with_inputs,
-                        progress=not args.quiet)
+                           progress=not args.quiet)
     speed = res["bag_seconds"] / res["seconds"] if res["seconds"] else float("inf")
-    print(f"tire-bag replay: {res['inputs']} inputs ({res['rejected']} rejected), "
+    skipped = res["rejected"]
+    why = "; ".join(f"{w}: " + ", ".join(f"{n} {kind}" for kind, n in sorted(kinds.items()))
+                    for w, kinds in sorted(res.get("rejected_by_kind", {}).items()))
+    if skipped and args.strict:
+        import shutil
+        shutil.rmtree(args.out, ignore_errors=True)
+        raise bag_files.BagError(f"{args.in_bag}: {skipped} of {res['inputs']} input messages "
+                                 f"would be skipped ({why}); nothing written (--strict)")
+    print(f"tire-bag replay: {res['inputs']} inputs ({skipped} skipped), "
           f"{res['ticks']} ticks, {res['outputs']} outputs for {', '.join(res['wheels'])} -> "
           f"{args.out}; {res['bag_seconds']:.2f} s of data in {res['seconds']:.2f} s "
           f"({speed:.1f}x real time)", file=sys.stderr)
+    if skipped:
+        print(f"tire-bag replay: WARNING: {args.in_bag}: {skipped} input messages skipped, as "
+              f"tire_node would reject them ({why}); --strict makes this an error",
+              file=sys.stderr)
     return 0
 
 
@@ -144,6 +156,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", required=True, help="bag to write")
     p.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
     p.add_argument("--with-inputs", action="store_true", help="copy the inputs too")
+    p.add_argument("--strict", action="store_true",
+                   help="an input message the node would reject is an error (exit 2)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_replay)
     p = sub.add_parser("play", help="publish a bag at its recorded timing")

@@ -70,6 +70,12 @@ def replay(in_bag: str, cfg: NodeConfig, out_bag: str, storage: str = "mcap",
                 suffix = pattern.format(w)
                 if c.topic.endswith("/" + suffix):
                     topic_of[c.topic] = (w, kind, c.topic[: -len(suffix)])
+    want = {"state": "nav_msgs/msg/Odometry", "load": "geometry_msgs/msg/WrenchStamped"}
+    for c in reader.connections:
+        if c.topic in topic_of and c.msgtype != want[topic_of[c.topic][1]]:
+            reader.close()
+            raise BagError(f"{in_bag}: {c.topic} has type {c.msgtype}, tire_node reads "
+                           f"{want[topic_of[c.topic][1]]} there")
     if not any(kind == "state" for _, kind, _ in topic_of.values()):
         reader.close()
         raise BagError(f"{in_bag}: no wheel-state topic wheels/<w>/state for the wheels "
@@ -214,9 +220,12 @@ def read_topics(path: str, topics: list[str] | None = None, progress: bool = Fal
 
 
 def topic_names(path: str) -> dict:
-    """{topic: message type} of a bag (its metadata checked)."""
-    with _reader(path) as reader:
-        return {c.topic: c.msgtype for c in reader.connections}
+    """{topic: message type} of a bag, from its metadata (checked)."""
+    info, problems = bag_storage.metadata(path)
+    if problems:
+        raise BagError(f"{path}: {problems[0]}")
+    return {e["topic_metadata"]["name"]: e["topic_metadata"]["type"]
+            for e in info["topics_with_message_count"]}
 
 
 OUTPUT_TOPIC = re.compile(r"(^|/)wheels/[^/]+/(wrench|contact_wrench|slip)$")

@@ -12,6 +12,7 @@ The ``rosbags`` library writes the bags. Three things are added here, as rosbag2
 """
 from __future__ import annotations
 
+import functools
 import os
 import shutil
 import sqlite3
@@ -29,9 +30,20 @@ class BagError(ValueError):
     """A bag cannot be used: the message says which and why."""
 
 
+@functools.lru_cache(maxsize=1)
 def typestore():
+    """The Jazzy type store (built once: building it costs about 0.1 s)."""
     from rosbags.typesys import Stores, get_typestore
     return get_typestore(Stores.ROS2_JAZZY)
+
+
+@functools.lru_cache(maxsize=None)
+def jazzy_hash(msgtype: str) -> str | None:
+    """RIHS01 hash of a Jazzy type, None if it is not one."""
+    try:
+        return typestore().hash_rihs01(msgtype)
+    except Exception:       # rosbags raises its own types for unknown names
+        return None
 
 
 # --- writers ---------------------------------------------------------------------------------
@@ -428,8 +440,8 @@ def metadata(bag: str) -> tuple[dict, list[str]]:
     if not os.path.isfile(meta_path):
         raise BagError(f"{bag}: no metadata.yaml (after a crash: tire-bag reindex {bag})")
     try:
-        with open(meta_path, "rb") as fh:
-            doc = yaml.safe_load(fh)
+        with open(meta_path, "rb") as fh:    # libyaml's loader when there is one: 10x faster
+            doc = yaml.load(fh, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))
     except (yaml.YAMLError, UnicodeDecodeError) as exc:
         where = getattr(exc, "problem_mark", None)
         at = f" at line {where.line + 1}" if where is not None else ""
@@ -458,7 +470,6 @@ def metadata(bag: str) -> tuple[dict, list[str]]:
     need(info, "message_count", int, "")
     need(info.get("duration"), "nanoseconds", int, "duration.")
     need(info.get("starting_time"), "nanoseconds_since_epoch", int, "starting_time.")
-    ts = typestore()
     for i, entry in enumerate(need(info, "topics_with_message_count", list, "") or []):
         tm = entry.get("topic_metadata") if isinstance(entry, dict) else None
         if not isinstance(tm, dict):
@@ -474,9 +485,8 @@ def metadata(bag: str) -> tuple[dict, list[str]]:
                             f", not cdr")
         if msgtype is None:
             continue
-        try:
-            want = ts.hash_rihs01(msgtype)
-        except Exception:           # rosbags raises its own types for unknown types
+        want = jazzy_hash(msgtype)
+        if want is None:
             problems.append(f"{topic}: type {msgtype!r} is not a ROS 2 Jazzy type")
             continue
         if tm.get("type_description_hash") != want:
