@@ -64,6 +64,17 @@ class _Topic:
         self.reliable, self.publishers = False, 0
 
 
+def _drain(t, cb, limit: int = 2000) -> None:
+    """Take up to ``limit`` queued messages of a subscription and hand each to ``cb``."""
+    sub = t.sub
+    with sub.handle:
+        for _ in range(limit):
+            got = sub.handle.take_message(sub.msg_type, True)
+            if got is None:
+                return
+            cb(got[0])
+
+
 def record(args) -> int:
     rclpy, stop = _ros()
     from rclpy.event_handler import SubscriptionEventCallbacks
@@ -75,6 +86,7 @@ def record(args) -> int:
     ts = bag_storage.typestore()
     writer = bag_storage.writer(args.out_bag, args.storage, live=True)
     topics: dict[str, _Topic | None] = {}
+    cbs = {}
     wanted_fixed = set(args.topics or ())
     deadline = time.monotonic() + args.discovery
     end, ready = None, False
@@ -104,6 +116,7 @@ def record(args) -> int:
 
         def lost(status, t=t):
             t.lost += status.total_count_change
+        cbs[name] = cb
         t.sub = node.create_subscription(
             cls, name, cb, qos, raw=True,
             event_callbacks=SubscriptionEventCallbacks(message_lost=lost))
@@ -144,13 +157,19 @@ def record(args) -> int:
                     deadline = float("inf")
             if end is not None and now > end:
                 break
-            executor.spin_once(timeout_sec=0.01)
+            executor.spin_once(timeout_sec=0.01)   # waits for traffic (and runs one callback)
+            for t in topics.values():              # then takes everything queued, directly:
+                if t is not None:                  # one executor pass per message is 5x
+                    _drain(t, cbs[t.name])         # slower, and fell behind under load
             writer.flush_due()
         # SIGINT or the end: take what is already queued, then close (nothing is dropped)
         drain_until = time.monotonic() + 0.5
         while time.monotonic() < drain_until:
             before = sum(t.received for t in topics.values() if t)
             executor.spin_once(timeout_sec=0.02)
+            for t in topics.values():
+                if t is not None:
+                    _drain(t, cbs[t.name])
             if sum(t.received for t in topics.values() if t) == before:
                 break
         node.destroy_node()
