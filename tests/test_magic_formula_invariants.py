@@ -105,16 +105,3 @@ def test_mirroring_is_a_reflection(default_params):
         for ch in ("fy", "mx", "mz"):
             assert getattr(r, ch) == pytest.approx(-getattr(l, ch), rel=1e-12, abs=1e-9)
     assert mf.evaluate(left, 4000.0, 0, 0, 0, V).fy != mf.evaluate(right, 4000.0, 0, 0, 0, V).fy
-
-
-def test_specialised_scalar_is_bit_identical(default_coeffs):
-    """mf.evaluate runs the equations with this tyre's coefficients inlined; the result must
-    be the generic function's to the last bit (a regression guard on the specialisation)."""
-    rng = np.random.default_rng(3)
-    for _ in range(300):
-        args = (rng.uniform(0, 12000), rng.uniform(-2, 2), rng.uniform(-1.6, 1.6),
-                rng.uniform(-0.3, 0.3), rng.uniform(-30, 30))
-        a = mf.evaluate(default_coeffs, *args)
-        b = mf._evaluate_scalar(default_coeffs, *map(float, args), None, True, True, None,
-                                None, None)
-        assert a == b

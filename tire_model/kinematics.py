@@ -13,6 +13,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .jit import njit
+
 
 @dataclass
 class ContactState:
@@ -39,6 +41,7 @@ class ContactState:
         return self.vx - self.omega * re
 
 
+@njit
 def kinematic_slips(vx: float, vy: float, vsx: float) -> tuple[float, float]:
     """(kappa, alpha) from velocities: report eq. 1 and 2 with |V_x| in the denominator.
 
@@ -51,6 +54,7 @@ def kinematic_slips(vx: float, vy: float, vsx: float) -> tuple[float, float]:
     return -vsx / ax, math.atan(vy / ax)
 
 
+@njit
 def spin_slip_rate_term(vx: float, omega: float, gamma: float, yaw_rate: float,
                         eps_gamma: float = 0.0) -> float:
     """|V_x| * phi: the input of the spin-deflection ODE (report eq. 17-18) [rad/s].

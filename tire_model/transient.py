@@ -31,16 +31,27 @@ Low speed (|V_x| < VXLOW):
   friction limit, so |kappa'| <= mu_x Fz / K_xk and |tan alpha'| <= mu_y Fz / |K_ya|,
   a limit that widens as 1 / (1 - |V_x| / VXLOW) and is gone at VXLOW. Noise on the
   inputs at standstill therefore never integrates into growing forces.
+
+Code: :func:`step_wheel` is the step, compiled (tire_model.jit); it works on one wheel's
+rows of float arrays (coefficients, settings, state, input, output; the slots are named by
+the ``S_*``, ``I_*``, ``O_*``, ``G_*`` constants below). :class:`Tire` is one wheel for
+scripts and tests; :mod:`tire_model.batch` advances many wheels over many substeps in one
+compiled call of the same function.
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass, fields
+from math import atan, cos, exp, expm1, isnan, sin
 
-from . import frames, magic_formula as mf, relaxation, vertical
+import numpy as np
+
+from . import frames, magic_formula as mf, relaxation
+from .coefficients import *  # noqa: F401,F403  (the slot of every coefficient)
+from .jit import njit
 from .kinematics import ContactState, kinematic_slips, spin_slip_rate_term
 from .tire_properties import TireParameters
+from .vertical import _free_radius, _vertical_force_61, _vertical_force_62
 
 K_VLOW = 770.0          # N s/m, low-speed damping at standstill (report eq. 23: 2 x 385)
 
@@ -48,6 +59,25 @@ K_VLOW = 770.0          # N s/m, low-speed damping at standstill (report eq. 23:
 AIRBORNE, LOW_SPEED_DAMPING, SLIDING_LIMIT = 64, 128, 256
 TIRE_FLAGS = {**mf.FLAGS, "airborne": AIRBORNE, "low_speed_damping": LOW_SPEED_DAMPING,
               "sliding_limit": SLIDING_LIMIT}
+NAN = math.nan
+
+# Slots of a wheel's settings row (G_), state row (S_), input row (I_) and output row (O_).
+G_STEADY, G_NONLINEAR, G_FORM, G_C_FX, G_C_FY, G_PRESSURE, G_DPI = range(7)
+N_SETTINGS = 7
+(S_U, S_V_ALPHA, S_V_GAMMA, S_V_PHI, S_A0, S_A1, S_A2, S_A3, S_HAS_PREV, S_KAPPA_SLIDE,
+ S_ALPHA_SLIDE, S_TIME, S_SIGMA_ALPHA, S_FX, S_FY) = range(15)
+N_STATE = 15
+# input: ContactState; FZ NaN = from the penetration, RPC_* NaN = straight down
+(I_VX, I_VY, I_OMEGA, I_GAMMA, I_YAW_RATE, I_FZ, I_PENETRATION, I_PENETRATION_RATE,
+ I_RPC_X, I_RPC_Y, I_RPC_Z) = range(11)
+N_INPUT = 11
+OUTPUT_FIELDS = ("fx", "fy", "fz", "mx", "my", "mz", "kappa", "alpha", "kappa_t", "alpha_t",
+                 "gamma_t", "phi_t", "sigma_kappa", "sigma_alpha", "vx", "vy", "omega", "re",
+                 "flags", "mcx", "mcy", "mcz")
+(O_FX, O_FY, O_FZ, O_MX, O_MY, O_MZ, O_KAPPA, O_ALPHA, O_KAPPA_T, O_ALPHA_T, O_GAMMA_T,
+ O_PHI_T, O_SIGMA_KAPPA, O_SIGMA_ALPHA, O_VX, O_VY, O_OMEGA, O_RE, O_FLAGS, O_MCX, O_MCY,
+ O_MCZ) = range(22)
+N_OUTPUT = 22
 
 
 @dataclass
@@ -66,6 +96,26 @@ class TireState:
     sigma_alpha: float | None = None   # sigma_alpha of the last step (eq. 25 rescaling)
     fx: float = 0.0                    # last forces (MF 6.x vertical model)
     fy: float = 0.0
+
+    def to_row(self, row: np.ndarray) -> None:
+        a = (0.0,) * 4 if self.a_prev is None else self.a_prev
+        row[:] = (self.u, self.v_alpha, self.v_gamma, self.v_phi, *a,
+                  0.0 if self.a_prev is None else 1.0, self.kappa_slide, self.alpha_slide,
+                  self.time, NAN if self.sigma_alpha is None else self.sigma_alpha,
+                  self.fx, self.fy)
+
+    @classmethod
+    def from_row(cls, r: np.ndarray) -> "TireState":
+        r = [float(x) for x in r]
+        return cls(r[S_U], r[S_V_ALPHA], r[S_V_GAMMA], r[S_V_PHI],
+                   tuple(r[S_A0:S_A3 + 1]) if r[S_HAS_PREV] else None, r[S_KAPPA_SLIDE],
+                   r[S_ALPHA_SLIDE], r[S_TIME],
+                   None if isnan(r[S_SIGMA_ALPHA]) else r[S_SIGMA_ALPHA], r[S_FX], r[S_FY])
+
+
+def initial_state(row: np.ndarray) -> None:
+    """Undeflected tyre, no input history, into a state row."""
+    TireState().to_row(row)
 
 
 @dataclass
@@ -106,19 +156,184 @@ class TireOutput:
         return {f.name: getattr(self, f.name) for f in fields(self)
                 if f.name not in ("rotation", "moment_centre")}
 
+    @classmethod
+    def from_row(cls, o, rotation) -> "TireOutput":
+        v = o.tolist()
+        return cls(*v[:O_FLAGS], int(v[O_FLAGS]), (v[O_MCX], v[O_MCY], v[O_MCZ]), rotation)
 
-def _phi(z: float) -> tuple[float, float, float]:
+
+@njit
+def _phi(z):
     """(exp(-z), phi1, phi2) with phi1 = (1 - e^-z) / z, phi2 = (z - 1 + e^-z) / z^2."""
     if z < 1e-4:   # series: the closed forms lose all digits as z -> 0
-        return math.exp(-z), 1.0 - z / 2.0 + z * z / 6.0, 0.5 - z / 6.0 + z * z / 24.0
-    e = math.exp(-z)
-    return e, -math.expm1(-z) / z, (z + math.expm1(-z)) / (z * z)
+        return exp(-z), 1.0 - z / 2.0 + z * z / 6.0, 0.5 - z / 6.0 + z * z / 24.0
+    e = exp(-z)
+    return e, -expm1(-z) / z, (z + expm1(-z)) / (z * z)
 
 
-def exact_step(x0: float, a0: float, a1: float, b: float, h: float) -> float:
+@njit
+def exact_step(x0, a0, a1, b, h):
     """x(h) for dx/dt = a(t) - b x, a linear from a0 to a1 over [0, h], b >= 0 constant."""
     e, p1, p2 = _phi(b * h)
     return e * x0 + h * (a0 * p1 + (a1 - a0) * p2)
+
+
+@njit
+def _damped(slip, damping):
+    """slip + damping, except that damping may bring a non-zero slip to zero but never
+    past it (report eq. 24 with the no-reversal rule of this module)."""
+    out = slip + damping
+    if slip * out < 0.0:
+        return 0.0
+    return out
+
+
+@njit
+def _eps_gamma(c, fz):
+    """Camber reduction factor of the spin slip ([P] 4.90); 0 without turn slip."""
+    if not c[TURN_SLIP]:
+        return 0.0
+    return c[PECP1] * (1.0 + c[PECP2] * (fz - c[FZ0P]) / c[FZ0P])
+
+
+@njit
+def vertical_load(c, g, st, inp):
+    """(Fz [N], airborne): prescribed, or from the penetration: MF 6.1 / 6.2 vertical
+    model (tire_model.vertical, with the previous step's Fx, Fy) or, for MF 5.2, the
+    linear VERTICAL_STIFFNESS; plus VERTICAL_DAMPING times the penetration rate."""
+    if not isnan(inp[I_FZ]):
+        return max(inp[I_FZ], 0.0), inp[I_FZ] <= 0.0
+    pen = inp[I_PENETRATION]
+    if pen <= 0.0:
+        return 0.0, True
+    if c[MF62]:
+        reach = c[UNLOADED_RADIUS] - pen
+        spring = _vertical_force_62(c, reach, inp[I_GAMMA], inp[I_OMEGA], st[S_FX], st[S_FY],
+                                    g[G_DPI])[0]
+    elif c[MF6]:
+        rho = pen + _free_radius(c, inp[I_OMEGA]) - c[UNLOADED_RADIUS]
+        spring = _vertical_force_61(c, rho, inp[I_OMEGA], st[S_FX], st[S_FY], g[G_DPI])
+    else:
+        spring = c[VERTICAL_STIFFNESS] * pen
+    fz = spring + c[VERTICAL_DAMPING] * inp[I_PENETRATION_RATE]
+    return max(fz, 0.0), False
+
+
+@njit
+def _nonlinear_sigma_alpha(cp, g, fz, alpha_t, gamma, vx, sigma0):
+    """Report eq. 25: sigma_alpha = dFy/dtan(alpha') / C_Fy, i.e. sigma0 scaled by the
+    local slope of the pure-slip Fy (coefficients ``cp``, USE_MODE 3) over the cornering
+    stiffness (floor 5 %)."""
+    h = 1e-5
+    p = g[G_PRESSURE]
+    f1 = mf.mf_evaluate(cp, fz, 0.0, alpha_t + h, gamma, vx, NAN, True, False, p, NAN, NAN)
+    f0 = mf.mf_evaluate(cp, fz, 0.0, alpha_t - h, gamma, vx, NAN, True, False, p, NAN, NAN)
+    slope = (f1[1] - f0[1]) / (math.tan(alpha_t + h) - math.tan(alpha_t - h))
+    kya0 = f0[10]
+    return sigma0 * max(0.05, min(1.0, abs(slope / kya0))) if kya0 else sigma0
+
+
+@njit
+def step_wheel(c, cp, g, st, inp, dt, out):
+    """Advance one wheel's state row ``st`` by ``dt`` [s] to the input row ``inp``; the
+    forces and slips go to the output row ``out``. ``c``: its coefficients, ``cp`` the
+    same tyre in USE_MODE 3 (eq. 25), ``g`` its settings row."""
+    vx, vy, omega, gamma_c = inp[I_VX], inp[I_VY], inp[I_OMEGA], inp[I_GAMMA]
+    dpi, pressure = g[G_DPI], g[G_PRESSURE]
+    fz, airborne = vertical_load(c, g, st, inp)
+    re = mf.rolling_radius(c, fz, omega, dpi)
+    vsx = vx - omega * re                                  # report eq. 6-7
+    ax = abs(vx)
+    kappa, alpha = kinematic_slips(vx, vy, vsx)
+    sk, sa_g = relaxation.sigmas(c, fz, gamma_c, g[G_FORM], g[G_C_FX], g[G_C_FY], dpi)
+    sa = sa_g
+    flags = AIRBORNE if airborne else 0
+
+    if g[G_STEADY]:
+        pt = 0.0
+        if c[TURN_SLIP]:   # kinematic spin slip, report eq. 17 ([P] 4.76)
+            vcp = max(math.hypot(vx, vy), c[VXLOW])
+            pt = spin_slip_rate_term(vx, omega, gamma_c, inp[I_YAW_RATE],
+                                     _eps_gamma(c, fz)) / vcp
+        res = mf.mf_evaluate(c, fz, kappa, alpha, gamma_c, vx, omega, True, True, pressure,
+                             NAN, pt if c[TURN_SLIP] else NAN)
+        kt, at, gt = kappa, alpha, gamma_c
+        st[S_TIME] += dt
+    else:
+        a1_0, a1_1, a1_2 = -vsx, vy, ax * gamma_c
+        a1_3 = spin_slip_rate_term(vx, omega, gamma_c, inp[I_YAW_RATE], _eps_gamma(c, fz))
+        if st[S_HAS_PREV]:
+            a0_0, a0_1, a0_2, a0_3 = st[S_A0], st[S_A1], st[S_A2], st[S_A3]
+        else:
+            a0_0, a0_1, a0_2, a0_3 = a1_0, a1_1, a1_2, a1_3
+        if g[G_NONLINEAR] and not isnan(st[S_SIGMA_ALPHA]) and not airborne:
+            # eq. 25: sigma_alpha follows the slope of Fy at the current alpha'; the
+            # deflection is rescaled so that tan(alpha') = v_alpha / sigma stays put
+            prev = atan(st[S_V_ALPHA] / st[S_SIGMA_ALPHA])
+            sa = _nonlinear_sigma_alpha(cp, g, fz, prev, gamma_c, vx, sa_g)
+            st[S_V_ALPHA] *= sa / st[S_SIGMA_ALPHA]
+        st[S_SIGMA_ALPHA] = sa
+        if airborne:   # no contact: the carcass springs back at once
+            st[S_U] = st[S_V_ALPHA] = st[S_V_GAMMA] = st[S_V_PHI] = 0.0
+        else:
+            bk, ba, bg = ax / sk, ax / sa, ax / sa_g
+            st[S_U] = exact_step(st[S_U], a0_0, a1_0, bk, dt)
+            st[S_V_ALPHA] = exact_step(st[S_V_ALPHA], a0_1, a1_1, ba, dt)
+            st[S_V_GAMMA] = exact_step(st[S_V_GAMMA], a0_2, a1_2, bg, dt)
+            st[S_V_PHI] = exact_step(st[S_V_PHI], a0_3, a1_3, bg, dt)
+        st[S_A0], st[S_A1], st[S_A2], st[S_A3] = a1_0, a1_1, a1_2, a1_3
+        st[S_HAS_PREV] = 1.0
+        st[S_TIME] += dt
+        r = ax / c[VXLOW]
+        if r < 1.0:   # sliding limit on the deflections (module docstring)
+            widen = 1.0 / (1.0 - r)
+            u_max = sk * st[S_KAPPA_SLIDE] * widen
+            v_max = sa * st[S_ALPHA_SLIDE] * widen
+            if abs(st[S_U]) > u_max or abs(st[S_V_ALPHA]) > v_max:
+                flags |= SLIDING_LIMIT
+                st[S_U] = max(-u_max, min(u_max, st[S_U]))
+                st[S_V_ALPHA] = max(-v_max, min(v_max, st[S_V_ALPHA]))
+        kt = st[S_U] / sk                                    # eq. 19
+        tan_at = st[S_V_ALPHA] / sa                          # eq. 20
+        gt = st[S_V_GAMMA] / sa_g                            # eq. 21
+        pt = st[S_V_PHI] / sa_g                              # eq. 22
+        if r < 1.0 and not airborne:                         # eq. 23-24
+            d_low = 0.5 * K_VLOW * (1.0 + cos(math.pi * r))
+            kxk = mf.kxk(c, fz, (fz - c[FZ0P]) / c[FZ0P], dpi)
+            kya = abs(mf.kya(c, fz, gamma_c * c[LGAY], dpi))
+            kt = _damped(kt, -d_low * vsx / kxk if kxk > 0 else 0.0)
+            tan_at = _damped(tan_at, d_low * vy / kya if kya > 0 else 0.0)
+            flags |= LOW_SPEED_DAMPING
+        at = atan(tan_at)
+        res = mf.mf_evaluate(c, fz, kt, at, gt, vx, omega, True, False, pressure, NAN,
+                             pt if c[TURN_SLIP] else NAN)
+        if res[9] > 0.0 and fz > 0.0:                        # K_xk, mu_x Fz / K_xk
+            st[S_KAPPA_SLIDE] = res[11] * res[5] / res[9]
+        if res[10] != 0.0 and fz > 0.0:                      # K_ya, mu_y Fz / |K_ya|
+            st[S_ALPHA_SLIDE] = res[12] * res[5] / abs(res[10])
+
+    flags |= int(res[16])
+    fx, fy, mx, my, mz = res[0], res[1], res[2], res[3], res[4]
+    st[S_FX], st[S_FY] = fx, fy
+    if isnan(inp[I_RPC_X]):
+        rx, ry, rz = 0.0, 0.0, -(c[UNLOADED_RADIUS] - fz / c[VERTICAL_STIFFNESS])
+    else:
+        rx, ry, rz = inp[I_RPC_X], inp[I_RPC_Y], inp[I_RPC_Z]
+    # moment about the wheel centre: M_C + r_(centre->C) x F   (contact axes)
+    out[O_FX], out[O_FY], out[O_FZ], out[O_MX], out[O_MY], out[O_MZ] = fx, fy, fz, mx, my, mz
+    out[O_KAPPA], out[O_ALPHA], out[O_KAPPA_T], out[O_ALPHA_T] = kappa, alpha, kt, at
+    out[O_GAMMA_T], out[O_PHI_T], out[O_SIGMA_KAPPA], out[O_SIGMA_ALPHA] = gt, pt, sk, sa
+    out[O_VX], out[O_VY], out[O_OMEGA], out[O_RE], out[O_FLAGS] = vx, vy, omega, res[15], flags
+    out[O_MCX] = mx + ry * fz - rz * fy
+    out[O_MCY] = my + rz * fx - rx * fz
+    out[O_MCZ] = mz + rx * fy - ry * fx
+
+
+def input_row(cs: ContactState, row: np.ndarray) -> None:
+    """A ContactState into an input row."""
+    r = cs.centre_to_contact
+    row[:] = (cs.vx, cs.vy, cs.omega, cs.gamma, cs.yaw_rate, NAN if cs.fz is None else cs.fz,
+              cs.penetration, cs.penetration_rate, *((NAN,) * 3 if r is None else r))
 
 
 class Tire:
@@ -128,11 +343,16 @@ class Tire:
     Formula, with the MF-Tyre low-speed slip reduction). ``relaxation_form``: 'pac2002'
     (report eq. 26-27), 'pacejka' (eq. 28-29 with carcass stiffnesses ``c_fx``, ``c_fy``
     [N/m], or an MF 6.x file's), or 'auto' (pac2002 if the file has PTX/PTY, else pacejka).
-    ``pressure``: inflation pressure [Pa] for MF 6.x files (default the file's INFLPRES). ``nonlinear``: report eq. 25, sigma_alpha scaled by the slope of Fy at alpha'
+    ``pressure``: inflation pressure [Pa] for MF 6.x files (default the file's INFLPRES).
+    ``nonlinear``: report eq. 25, sigma_alpha scaled by the slope of Fy at alpha'
     over the cornering stiffness (for inputs up to 15 Hz). ``side``: 'left' / 'right', the
     side the wheel is mounted on (None: as the file says). ``friction_scale`` multiplies
     LMUX and LMUY. Vertical load: the ContactState's ``fz`` when given, otherwise from the
     penetration with the file's vertical stiffness and damping.
+
+    Its state, settings and coefficients are rows of float arrays (``state_row``,
+    ``settings``, ``coeffs.array``): :class:`tire_model.batch.TireBatch` steps many tyres
+    at once with the same compiled :func:`step_wheel`.
     """
 
     def __init__(self, params: TireParameters, *, model: str = "transient",
@@ -150,6 +370,8 @@ class Tire:
         self.params = params
         self.side_sign = frames.tire_side_sign(params, side, use_mode)
         self.coeffs = mf.Coefficients(params, side=self.side_sign, use_mode=use_mode)
+        # the same tyre with uncombined slip, for the slope of eq. 25
+        self.pure_coeffs = mf.Coefficients(params, side=self.side_sign, use_mode=3)
         self.model = model
         self.nonlinear = nonlinear
         c = self.coeffs
@@ -162,165 +384,49 @@ class Tire:
         self.relaxation_form = relaxation_form
         self.c_fx, self.c_fy = c_fx, c_fy
         # validate the relaxation settings now, not at the first step
-        relaxation.relaxation_lengths(self.coeffs, params.FNOMIN, 0.0, relaxation_form,
-                                      c_fx, c_fy, self.dpi)
-        self.state = TireState()
+        form, cfx, cfy = relaxation.form_code(c, relaxation_form, c_fx, c_fy)
+        self.settings = np.array([float(model == "steady"), float(nonlinear), form, cfx, cfy,
+                                  self.pressure, self.dpi])
+        self.settings.flags.writeable = False
+        self.state_row = np.empty(N_STATE)
+        self.reset()
+        self._input = np.empty(N_INPUT)
+        self._output = np.empty(N_OUTPUT)
 
     # --- state -------------------------------------------------------------------------
     def reset(self) -> None:
         """Undeflected tyre, no input history."""
-        self.state = TireState()
+        initial_state(self.state_row)
+
+    @property
+    def state(self) -> TireState:
+        """A copy of the state (assign with :meth:`set_state`)."""
+        return TireState.from_row(self.state_row)
 
     def get_state(self) -> TireState:
-        return dataclasses.replace(self.state)
+        return TireState.from_row(self.state_row)
 
     def set_state(self, state: TireState) -> None:
-        self.state = dataclasses.replace(state)
+        state.to_row(self.state_row)
 
     # --- one step ------------------------------------------------------------------------
     def vertical_load(self, cs: ContactState) -> tuple[float, bool]:
-        """(Fz [N], airborne): prescribed, or from the penetration: MF 6.1 / 6.2 vertical
-        model (tire_model.vertical, with the previous step's Fx, Fy) or, for MF 5.2, the
-        linear VERTICAL_STIFFNESS; plus VERTICAL_DAMPING times the penetration rate."""
-        if cs.fz is not None:
-            return max(float(cs.fz), 0.0), cs.fz <= 0.0
-        if cs.penetration <= 0.0:
-            return 0.0, True
-        p, c, st = self.params, self.coeffs, self.state
-        if p.format == "MF6.2":
-            reach = p.UNLOADED_RADIUS - cs.penetration
-            spring = vertical.vertical_force_62(c, reach, cs.gamma, cs.omega, st.fx, st.fy,
-                                                self.dpi)[0]
-        elif c.MF6:
-            rho = cs.penetration + vertical.free_radius(c, cs.omega) - p.UNLOADED_RADIUS
-            spring = vertical.vertical_force_61(c, rho, cs.omega, st.fx, st.fy, self.dpi)
-        else:
-            spring = p.VERTICAL_STIFFNESS * cs.penetration
-        fz = spring + p.VERTICAL_DAMPING * cs.penetration_rate
-        return max(fz, 0.0), False
+        """(Fz [N], airborne) for ``cs`` in the current state (see :func:`vertical_load`)."""
+        input_row(cs, self._input)
+        fz, airborne = vertical_load(self.coeffs.array, self.settings, self.state_row,
+                                     self._input)
+        return float(fz), bool(airborne)
 
     def sigmas(self, fz: float, gamma: float) -> tuple[float, float]:
-        return relaxation.relaxation_lengths(self.coeffs, fz, gamma, self.relaxation_form,
-                                             self.c_fx, self.c_fy, self.dpi)
+        g = self.settings
+        return relaxation.sigmas(self.coeffs.array, float(fz), float(gamma), g[G_FORM],
+                                 g[G_C_FX], g[G_C_FY], self.dpi)
 
     def step(self, dt: float, cs: ContactState) -> TireOutput:
         """Advance the states by ``dt`` [s] to the inputs ``cs`` and evaluate the forces."""
         if not dt >= 0.0:
             raise ValueError(f"dt must be >= 0, is {dt}")
-        c = self.coeffs
-        st = self.state
-        fz, airborne = self.vertical_load(cs)
-        re = mf.effective_rolling_radius(c, fz, cs.omega, self.dpi)
-        vsx = cs.slip_velocity_x(re)
-        vx, ax = cs.vx, abs(cs.vx)
-        kappa, alpha = kinematic_slips(vx, cs.vy, vsx)
-        gamma_c = cs.gamma            # camber and spin are mirrored inside the MF
-        sk, sa_g = self.sigmas(fz, gamma_c)
-        sa = sa_g
-        flags = AIRBORNE if airborne else 0
-
-        if self.model == "steady":
-            pt = 0.0
-            if c.TURN_SLIP:   # kinematic spin slip, report eq. 17 ([P] 4.76)
-                vcp = max(math.hypot(vx, cs.vy), c.VXLOW)
-                pt = spin_slip_rate_term(vcp, cs.omega, gamma_c, cs.yaw_rate,
-                                         self._eps_gamma(fz)) / vcp
-            res = mf.evaluate(c, fz, kappa, alpha, gamma_c, vx, cs.omega,
-                              pressure=self.pressure, phi=pt if c.TURN_SLIP else None)
-            kt, at, gt = kappa, alpha, gamma_c
-            st.time += dt
-        else:
-            a1 = (-vsx, cs.vy, ax * gamma_c,
-                  spin_slip_rate_term(vx, cs.omega, gamma_c, cs.yaw_rate, self._eps_gamma(fz)))
-            a0 = a1 if st.a_prev is None else st.a_prev
-            if self.nonlinear and st.sigma_alpha is not None and not airborne:
-                # eq. 25: sigma_alpha follows the slope of Fy at the current alpha'; the
-                # deflection is rescaled so that tan(alpha') = v_alpha / sigma stays put
-                prev = math.atan(st.v_alpha / st.sigma_alpha)
-                sa = self._nonlinear_sigma_alpha(fz, prev, gamma_c, vx, sa_g)
-                st.v_alpha *= sa / st.sigma_alpha
-            st.sigma_alpha = sa
-            if airborne:   # no contact: the carcass springs back at once
-                st.u = st.v_alpha = st.v_gamma = st.v_phi = 0.0
-            else:
-                bk, ba, bg = ax / sk, ax / sa, ax / sa_g
-                st.u = exact_step(st.u, a0[0], a1[0], bk, dt)
-                st.v_alpha = exact_step(st.v_alpha, a0[1], a1[1], ba, dt)
-                st.v_gamma = exact_step(st.v_gamma, a0[2], a1[2], bg, dt)
-                st.v_phi = exact_step(st.v_phi, a0[3], a1[3], bg, dt)
-            st.a_prev = a1
-            st.time += dt
-            r = ax / c.VXLOW
-            if r < 1.0:   # sliding limit on the deflections (module docstring)
-                widen = 1.0 / (1.0 - r)
-                u_max = sk * st.kappa_slide * widen
-                v_max = sa * st.alpha_slide * widen
-                if abs(st.u) > u_max or abs(st.v_alpha) > v_max:
-                    flags |= SLIDING_LIMIT
-                    st.u = max(-u_max, min(u_max, st.u))
-                    st.v_alpha = max(-v_max, min(v_max, st.v_alpha))
-            kt = st.u / sk                                       # eq. 19
-            tan_at = st.v_alpha / sa                             # eq. 20
-            gt = st.v_gamma / sa_g                               # eq. 21
-            pt = st.v_phi / sa_g                                 # eq. 22
-            if r < 1.0 and not airborne:                         # eq. 23-24
-                d_low = 0.5 * K_VLOW * (1.0 + math.cos(math.pi * r))
-                kxk = mf.slip_stiffness_x(c, fz, (fz - c.FZ0P) / c.FZ0P, self.dpi)
-                kya = abs(mf.cornering_stiffness(c, fz, gamma_c * c.LGAY, self.dpi))
-                kt = _damped(kt, -d_low * vsx / kxk if kxk > 0 else 0.0)
-                tan_at = _damped(tan_at, d_low * cs.vy / kya if kya > 0 else 0.0)
-                flags |= LOW_SPEED_DAMPING
-            at = math.atan(tan_at)
-            res = mf.evaluate(c, fz, kt, at, gt, vx, cs.omega, reduce_slips=False,
-                              pressure=self.pressure, phi=pt if c.TURN_SLIP else None)
-            if res.kxk > 0.0 and fz > 0.0:
-                st.kappa_slide = res.mux * res.fz / res.kxk
-            if res.kya != 0.0 and fz > 0.0:
-                st.alpha_slide = res.muy * res.fz / abs(res.kya)
-
-        flags |= res.flags
-        fx, fy, mx, my, mz = res.fx, res.fy, res.mx, res.my, res.mz
-        st.fx, st.fy = fx, fy
-        r_pc = cs.centre_to_contact
-        if r_pc is None:
-            r_pc = (0.0, 0.0, -(self.params.UNLOADED_RADIUS - fz / self.params.VERTICAL_STIFFNESS))
-        # moment about the wheel centre: M_C + r_(centre->C) x F   (contact axes)
-        mcx = mx + r_pc[1] * fz - r_pc[2] * fy
-        mcy = my + r_pc[2] * fx - r_pc[0] * fz
-        mcz = mz + r_pc[0] * fy - r_pc[1] * fx
-        return TireOutput(fx, fy, fz, mx, my, mz, kappa, alpha, kt, at, gt, pt, sk, sa, vx,
-                          cs.vy, cs.omega, res.re, flags, (mcx, mcy, mcz), cs.rotation)
-
-    def _eps_gamma(self, fz: float) -> float:
-        """Camber reduction factor of the spin slip ([P] 4.90); 0 without turn slip."""
-        c = self.coeffs
-        if not c.TURN_SLIP:
-            return 0.0
-        return c.PECP1 * (1.0 + c.PECP2 * (fz - c.FZ0P) / c.FZ0P)
-
-    def _nonlinear_sigma_alpha(self, fz, alpha_t, gamma, vx, sigma0):
-        """Report eq. 25: sigma_alpha = dFy/dtan(alpha') / C_Fy, i.e. sigma0 scaled by the
-        local slope of the pure-slip Fy over the cornering stiffness (floor 5 %)."""
-        h = 1e-5
-        c3 = self._pure
-        f1 = mf.evaluate(c3, fz, 0.0, alpha_t + h, gamma, vx, reduce_slips=False,
-                         pressure=self.pressure).fy
-        f0 = mf.evaluate(c3, fz, 0.0, alpha_t - h, gamma, vx, reduce_slips=False,
-                         pressure=self.pressure)
-        slope = (f1 - f0.fy) / (math.tan(alpha_t + h) - math.tan(alpha_t - h))
-        return sigma0 * max(0.05, min(1.0, abs(slope / f0.kya))) if f0.kya else sigma0
-
-    @property
-    def _pure(self) -> mf.Coefficients:
-        if not hasattr(self, "_pure_coeffs"):
-            self._pure_coeffs = mf.Coefficients(self.params, side=self.side_sign, use_mode=3)
-        return self._pure_coeffs
-
-
-def _damped(slip: float, damping: float) -> float:
-    """slip + damping, except that damping may bring a non-zero slip to zero but never
-    past it (report eq. 24 with the no-reversal rule of this module)."""
-    out = slip + damping
-    if slip * out < 0.0:
-        return 0.0
-    return out
+        input_row(cs, self._input)
+        step_wheel(self.coeffs.array, self.pure_coeffs.array, self.settings, self.state_row,
+                   self._input, float(dt), self._output)
+        return TireOutput.from_row(self._output, cs.rotation)

@@ -23,7 +23,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Float64MultiArray
 
-from .. import node_config
+from .. import batch, node_config
 from ..node_config import GLOBAL, PER_WHEEL, RUNTIME, ConfigError, NodeConfig, WheelConfig
 from ..tir_reader import TirError
 from .messages import MessagePath
@@ -40,6 +40,11 @@ class TireNode(Node):
         self.cfg = self._declare()
         self.tir = node_config.load_tires(self.cfg, warn=self.get_logger().warning)
         self.path = MessagePath(self.cfg, self.tir, on_reject=self._log_reject)
+        # compile (first run) or load the compiled tyre step before anything is subscribed
+        # or timed: compilation must cost no input and no model time
+        took = batch.warm_up()
+        self.get_logger().info(f"tyre model compiled or loaded from the cache in {took:.2f} s"
+                               f" (cache: {batch.jit.CACHE_DIR or 'beside the sources'})")
         self.late_ticks = 0
         self.ticks = 0
         self._last_tick_ns: int | None = None

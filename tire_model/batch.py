@@ -1,0 +1,109 @@
+"""The batched core: N tyres in arrays, all wheels over all substeps of a tick in one call.
+
+:class:`TireBatch` stacks the coefficient, settings and state rows of N
+:class:`~tire_model.transient.Tire` objects (each Tire's state row becomes a view into the
+batch, so the Tire objects stay usable) and advances them with :func:`advance`: one
+compiled call runs, for every substep and wheel, the whole step of
+:func:`tire_model.transient.step_wheel` (kinematic slips, relaxation ODEs, low-speed
+damping, sliding limit, Magic Formula, moments to the wheel centre). A wheel without input
+in a substep is not stepped; a wheel whose state leaves the reals is reset (counted).
+
+:func:`warm_up` compiles, or loads from the cache, everything the node and replay run, so
+that compilation never costs model time.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from . import jit
+from .jit import njit
+from .transient import (N_INPUT, N_OUTPUT, N_STATE, O_FX, O_MCZ, S_ALPHA_SLIDE, S_KAPPA_SLIDE,
+                        S_SIGMA_ALPHA, Tire, initial_state, input_row, step_wheel)
+
+
+@njit
+def _finite(row):
+    for x in row:
+        if not math.isfinite(x):
+            return False
+    return True
+
+
+@njit
+def _fresh(st):
+    """An undeflected tyre with no input history (TireState() as a row)."""
+    st[:] = 0.0
+    st[S_KAPPA_SLIDE] = st[S_ALPHA_SLIDE] = math.inf
+    st[S_SIGMA_ALPHA] = math.nan
+
+
+@njit
+def advance(coeffs, pure, settings, state, inputs, active, dt, out, stepped, resets):
+    """Advance N wheels over S substeps of ``dt`` [s].
+
+    ``coeffs``, ``pure`` (N, n_coefficients); ``settings`` (N, N_SETTINGS); ``state``
+    (N, N_STATE), updated; ``inputs`` (S, N, N_INPUT); ``active`` (S, N) bool: the wheel
+    has an input in that substep. ``out`` (N, N_OUTPUT) gets each wheel's output of the
+    last substep it ran; ``stepped`` (N,) int counts the steps, ``resets`` (N,) the
+    non-finite states that were reset (their output row is then NaN).
+    """
+    n_sub, n = active.shape
+    for k in range(n_sub):
+        for i in range(n):
+            if not active[k, i]:
+                continue
+            step_wheel(coeffs[i], pure[i], settings[i], state[i], inputs[k, i], dt, out[i])
+            if _finite(out[i, O_FX:O_MCZ + 1]) and _finite(state[i]):
+                stepped[i] += 1
+            else:            # a state that left the reals can't be stepped on
+                _fresh(state[i])
+                out[i, :] = math.nan
+                resets[i] += 1
+
+
+class TireBatch:
+    """The arrays of N tyres for :func:`advance`; ``tires`` keep working one by one."""
+
+    def __init__(self, tires: list[Tire]):
+        self.tires = list(tires)
+        n = len(self.tires)
+        self.coeffs = np.array([t.coeffs.array for t in self.tires]).reshape(n, -1)
+        self.pure = np.array([t.pure_coeffs.array for t in self.tires]).reshape(n, -1)
+        self.settings = np.array([t.settings for t in self.tires]).reshape(n, -1)
+        for a in (self.coeffs, self.pure, self.settings):
+            a.flags.writeable = False
+        self.state = np.empty((n, N_STATE))
+        for i, t in enumerate(self.tires):
+            self.state[i] = t.state_row
+            t.state_row = self.state[i]          # the Tire now reads and writes the batch
+        self.out = np.full((n, N_OUTPUT), math.nan)
+        self.stepped = np.zeros(n, dtype=np.int64)
+        self.resets = np.zeros(n, dtype=np.int64)
+
+    def reset(self, i: int | None = None) -> None:
+        for j in (range(len(self.tires)) if i is None else (i,)):
+            initial_state(self.state[j])
+
+    def advance(self, inputs: np.ndarray, active: np.ndarray, dt: float) -> None:
+        advance(self.coeffs, self.pure, self.settings, self.state, inputs, active, float(dt),
+                self.out, self.stepped, self.resets)
+
+
+def warm_up() -> float:
+    """Compile or load from the cache every compiled function of a tyre step, batched and
+    single; returns the seconds it took (log it: a cold cache costs a compilation)."""
+    from . import tire_properties
+    from .kinematics import contact_from_slips
+    t0 = time.perf_counter()
+    p = tire_properties.load(tire_properties.shipped_file("default_car.tir"))
+    tire = Tire(p)
+    batch = TireBatch([Tire(p)])
+    cs = contact_from_slips(10.0, 0.05, 0.05, 0.0, 4000.0, 0.3)
+    tire.step(0.001, cs)
+    inputs = np.zeros((1, 1, N_INPUT))
+    input_row(cs, inputs[0, 0])
+    batch.advance(inputs, np.ones((1, 1), dtype=np.bool_), 0.001)
+    return time.perf_counter() - t0
