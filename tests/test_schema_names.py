@@ -36,6 +36,8 @@ def used_keys():
         for prev, tok in zip(toks, toks[1:]):
             if prev.string == "." and tok.type == tokenize.NAME and KEYLIKE.match(tok.string):
                 yield tok.string, f"{path.name}:{tok.start[0]}"
+            if prev.string == "[" and tok.type == tokenize.NAME and KEYLIKE.match(tok.string):
+                yield tok.string, f"{path.name}:{tok.start[0]}"   # c[PKY1]: a named slot
             if prev.string == "[" and tok.type == tokenize.STRING:
                 name = tok.string.strip("\"'")
                 if KEYLIKE.match(name):
@@ -49,6 +51,9 @@ def defined_names() -> set[str]:
     for path in PKG.glob("*.py"):
         text = path.read_text()
         names |= set(re.findall(r"^\s*([A-Z][A-Z0-9_]*)\s*[:=]", text, re.M))
+        for lhs in re.findall(r"^\(?((?:[A-Z][A-Z0-9_]*\s*,\s*)+[A-Z][A-Z0-9_]*)\)?\s*=", text,
+                              re.M):        # slot constants: (S_U, S_V_ALPHA, ...) = range(15)
+            names |= set(re.findall(r"[A-Z][A-Z0-9_]*", lhs))
         for lhs in re.findall(r"^\s*((?:self\.[A-Z]\w*\s*,\s*)*self\.[A-Z]\w*)\s*=", text, re.M):
             names |= set(re.findall(r"self\.([A-Z]\w*)", lhs))
         for m in re.finditer(r"^([A-Z_]*KEYS)\s*=\s*\((.*?)\)", text, re.M | re.S):

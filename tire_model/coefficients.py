@@ -23,7 +23,7 @@ from .tire_properties import TireParameters
 TURN_SLIP_KEYS = ("PDXP1 PDXP2 PDXP3 PKYP1 PDYP1 PDYP2 PDYP3 PDYP4 PHYP1 PHYP2 PHYP3 PHYP4 "
                   "PECP1 PECP2 QDTP1 QCRP1 QCRP2 QBRP1 QDRP1").split()
 # Quantities of the coefficients alone, formed once per tyre (see Coefficients.__init__).
-DERIVED = ("FZ0P CX CY DT_SCALE TRAIL_LFZO S_FZ0 INV_VXLOW MX_EXTENDED MF6 MF62 TURN_SLIP "
+DERIVED_KEYS = ("FZ0P CX CY DT_SCALE TRAIL_LFZO S_FZ0 INV_VXLOW MX_EXTENDED MF6 MF62 TURN_SLIP "
            "DPI0 SIDE COMBINED ON_X ON_Y HAS_PAC2002_RELAXATION HAS_CARCASS Q_FZ1").split()
 
 
@@ -33,7 +33,7 @@ def _names() -> tuple[str, ...]:
     keys += list(tp.SCALING_6) + list(tp.MF6_ZERO) + tp.MF6_REQUIRED + list(tp.MF6_VERTICAL)
     keys += list(tp.MF62_VERTICAL) + list(tp.MF6_CARCASS) + list(tp.OPTIONAL_DEFAULTS)
     keys += tp.RELAXATION_KEYS + ["INFLPRES", "PRESMIN", "PRESMAX"] + TURN_SLIP_KEYS
-    keys += DERIVED
+    keys += DERIVED_KEYS
     return tuple(dict.fromkeys(keys))
 
 

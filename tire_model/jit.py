@@ -17,6 +17,7 @@ import os
 import tempfile
 
 PACKAGE_DIR = os.path.dirname(os.path.abspath(__file__))
+ENV_CACHE_DIR = "NUMBA_CACHE_DIR"
 
 
 def user_cache_dir() -> str:
@@ -36,8 +37,8 @@ def _writable(path: str) -> bool:
 
 def cache_dir(package_dir: str = PACKAGE_DIR) -> str | None:
     """Where the compiled code is cached; None: numba's default, next to the sources."""
-    if os.environ.get("NUMBA_CACHE_DIR"):
-        return os.environ["NUMBA_CACHE_DIR"]
+    if os.environ.get(ENV_CACHE_DIR):
+        return os.environ[ENV_CACHE_DIR]
     if _writable(os.path.join(package_dir, "__pycache__")):
         return None
     return user_cache_dir()
@@ -45,13 +46,13 @@ def cache_dir(package_dir: str = PACKAGE_DIR) -> str | None:
 
 CACHE_DIR = cache_dir()
 if CACHE_DIR is not None:
-    os.environ.setdefault("NUMBA_CACHE_DIR", CACHE_DIR)
+    os.environ.setdefault(ENV_CACHE_DIR, CACHE_DIR)
 
 import numba  # noqa: E402  (after NUMBA_CACHE_DIR is decided)
 
 if CACHE_DIR is not None:
     numba.config.CACHE_DIR = CACHE_DIR    # numba imported earlier by someone else
-DISABLED = bool(numba.config.DISABLE_JIT)
+DISABLED = os.environ.get("NUMBA_DISABLE_JIT", "0") not in ("", "0")
 prange = numba.prange
 
 

@@ -113,6 +113,27 @@ class TireState:
                    None if isnan(r[S_SIGMA_ALPHA]) else r[S_SIGMA_ALPHA], r[S_FX], r[S_FY])
 
 
+class StateView:
+    """Named read and write access to a Tire's state row (the scalar TireState fields)."""
+
+    SLOTS = {"u": S_U, "v_alpha": S_V_ALPHA, "v_gamma": S_V_GAMMA, "v_phi": S_V_PHI,
+             "kappa_slide": S_KAPPA_SLIDE, "alpha_slide": S_ALPHA_SLIDE, "time": S_TIME,
+             "sigma_alpha": S_SIGMA_ALPHA, "fx": S_FX, "fy": S_FY}
+
+    def __init__(self, tire):
+        object.__setattr__(self, "_tire", tire)
+
+    def __getattr__(self, name):
+        if name not in self.SLOTS:
+            return getattr(TireState.from_row(self._tire.state_row), name)
+        return float(self._tire.state_row[self.SLOTS[name]])
+
+    def __setattr__(self, name, value):
+        if name not in self.SLOTS:
+            raise AttributeError(f"state has no settable field {name!r}")
+        self._tire.state_row[self.SLOTS[name]] = value
+
+
 def initial_state(row: np.ndarray) -> None:
     """Undeflected tyre, no input history, into a state row."""
     TireState().to_row(row)
@@ -399,9 +420,9 @@ class Tire:
         initial_state(self.state_row)
 
     @property
-    def state(self) -> TireState:
-        """A copy of the state (assign with :meth:`set_state`)."""
-        return TireState.from_row(self.state_row)
+    def state(self) -> "StateView":
+        """The live state: ``tire.state.u = x`` writes the row (copies: :meth:`get_state`)."""
+        return StateView(self)
 
     def get_state(self) -> TireState:
         return TireState.from_row(self.state_row)
