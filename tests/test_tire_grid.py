@@ -22,7 +22,8 @@ def test_late_ticks_lose_no_model_time(service):
     service.advance_to(0)
     ran = [service.advance_to(t * MS // 10) for t in (15, 37, 38, 100, 101)]  # ms * 10
     assert sum(ran) == 10 and service.model_ns == 10 * MS   # every substep ran, once
-    assert service.wheels["w"].steps == 10
+    # ... plus the first sample's own substep (length zero), run by advance_to(0)
+    assert service.wheels["w"].steps == 11
 
 
 def test_same_inputs_any_tick_pattern_same_result(default_params):
@@ -63,7 +64,8 @@ def test_no_input_no_output_and_stale(service):
     assert service.wheels["w"].output is None and service.is_stale("w", 50 * MS)
     service.add_sample("w", sample(60 * MS))
     service.advance_to(70 * MS)
-    assert service.wheels["w"].steps == 10 and not service.is_stale("w", 70 * MS)
+    # the substeps ending at 60 (the first sample's own: length zero), 61, ..., 70 ms
+    assert service.wheels["w"].steps == 11 and not service.is_stale("w", 70 * MS)
     assert service.is_stale("w", 2000 * MS)
 
 

@@ -94,6 +94,10 @@ GLOBAL = _specs(
     ParamSpec("executor", "events", "rclpy executor", choices=("events", "single_threaded")),
     ParamSpec("step_on_input", False, "also advance as soon as every active wheel's input for "
               "the next substep has arrived (lower latency; same results)"),
+    ParamSpec("mode", "timer", "timer: advance on a fixed-rate timer to the clock; lockstep: "
+              "co-simulation, advance as soon as every wheel's input for the next substep has "
+              "arrived, whatever the clock (README \"Co-simulation\")",
+              choices=("timer", "lockstep")),
 )
 PER_WHEEL = _specs(
     ParamSpec("tir", "default_car.tir", "path of the .tir file, or a shipped file's name"),
@@ -159,6 +163,7 @@ class NodeConfig:
     input_reliability: str = "best_effort"
     executor: str = "events"
     step_on_input: bool = False
+    mode: str = "timer"
 
     @classmethod
     def from_values(cls, values: dict, wheel_values: dict[str, dict] | None = None
@@ -248,4 +253,4 @@ def load_tires(cfg: NodeConfig, warn=None) -> dict[str, tire_properties.TirePara
 
 def build_grid(cfg: NodeConfig, tir: dict[str, tire_properties.TireParameters]) -> TireGrid:
     return TireGrid(make_tires(cfg, tir), cfg.substep_s, cfg.input_timeout_s,
-                    cfg.max_catchup_s)
+                    cfg.max_catchup_s, lockstep=cfg.mode == "lockstep")

@@ -26,7 +26,15 @@ Rules (README "Timing"):
   the sample stamped furthest ahead is dropped, so samples stamped in the future can never
   push out the ones the next substeps need;
 - a tyre whose state or output would become NaN or infinite is reset (undeflected) and
-  counted, never published.
+  counted, never published;
+- a wheel's first substep (after start-up or a reset) has length zero: the undeflected tyre
+  evaluated at that substep's input. So the first input produces an output at its own
+  substep, and the next substep holds the input between two real samples;
+- lock-step (``lockstep=True``, README "Co-simulation"): the grid advances only by
+  :meth:`TireGrid.advance_lockstep`, to the latest substep end every wheel has an input for
+  (a sample stamped at or after it); the clock plays no part. A wheel's sample stamped
+  before its newest one is a restart of the client's simulation: tyres, grid and buffers
+  are reset.
 """
 from __future__ import annotations
 
@@ -72,6 +80,8 @@ class WheelChannel:
     superseded: int = 0                    # samples replaced by a newer one in their substep
     overflow: int = 0                      # samples dropped from a full buffer
     model_resets: int = 0                  # resets of this tyre after a non-finite state
+    fresh: bool = True                     # the next substep is this tyre's first (length 0)
+    off_grid: int = 0                      # lock-step: samples not stamped on the grid
 
 
 class TireGrid:
@@ -80,7 +90,7 @@ class TireGrid:
     MAX_SAMPLES = 256
 
     def __init__(self, tires: dict[str, Tire], substep_s: float, input_timeout_s: float = 0.5,
-                 max_catchup_s: float = 1.0):
+                 max_catchup_s: float = 1.0, lockstep: bool = False):
         if not substep_s > 0.0:
             raise ValueError(f"substep must be positive, is {substep_s}")
         self.substep_ns = int(round(substep_s * 1e9))
@@ -93,12 +103,19 @@ class TireGrid:
         self.model_ns: int | None = None
         self.resets = 0            # resets asked for (reset, replace_tires)
         self.clock_jumps = 0       # resets by a clock jump (advance_to returned -1)
+        self.lockstep = lockstep
+        self.restarts = 0          # lock-step: resets by a sample stamped back in time
 
     # --- inputs --------------------------------------------------------------------------
     def add_sample(self, wheel: str, sample: WheelSample) -> None:
         """Buffer an input sample (kept in stamp order; see the module's rules)."""
         ch = self.wheels[wheel]
         stamp = sample.stamp_ns
+        if self.lockstep:
+            if stamp % self.substep_ns:
+                ch.off_grid += 1
+            if ch.stamps and stamp < ch.stamps[-1]:
+                self._restart()     # the client's simulation started again, earlier
         if self.model_ns is not None and stamp < self.model_ns:
             ch.late += 1     # arrived after its substep ran: it counts from the next one on
         i = bisect.bisect_right(ch.stamps, stamp)
@@ -135,8 +152,16 @@ class TireGrid:
     def _reset(self) -> None:
         for ch in self.wheels.values():
             ch.tire.reset()
-            ch.output, ch.sample, ch.steps = None, None, 0
+            ch.output, ch.sample, ch.steps, ch.fresh = None, None, 0, True
         self.model_ns = None
+
+    def _restart(self) -> None:
+        """Lock-step restart: reset, and forget the samples of the previous run."""
+        self._reset()
+        for ch in self.wheels.values():
+            ch.samples.clear()
+            ch.stamps.clear()
+        self.restarts += 1
 
     def replace_tires(self, tires: dict[str, Tire]) -> None:
         """New tyres for the wheels (e.g. changed friction); they start undeflected, the
@@ -151,29 +176,38 @@ class TireGrid:
         """Input older than this [s] is stale (rounded to ns as in the constructor)."""
         self.timeout_ns = int(round(seconds * 1e9))
 
+    def _floor(self, t_ns: int) -> int:
+        return t_ns - t_ns % self.substep_ns
+
     def advance_to(self, now_ns: int) -> int:
         """Run every substep of the grid up to ``now_ns``; returns how many ran.
 
-        The first call only places the grid. A clock jump (backwards, or forwards by more
-        than ``max_catchup``) resets everything, restarts the grid at ``now_ns`` and
-        returns -1.
+        Before any tyre has stepped, the grid starts at the substep of the first buffered
+        sample (the one ending at or after its stamp), but never before a time the grid was
+        already placed at, and on the very first call at most ``max_catchup`` back. A clock
+        jump (backwards, or forwards by more than ``max_catchup``) resets everything,
+        restarts the grid at ``now_ns`` and returns -1.
         """
         if self.model_ns is not None and not (
                 0 <= now_ns - self.model_ns <= self.max_catchup_ns):
             self._reset()
             self.clock_jumps += 1
-            self.model_ns = now_ns - now_ns % self.substep_ns
+            self.model_ns = self._floor(now_ns)
             return -1
-        if self.model_ns is None:
-            self.model_ns = now_ns - now_ns % self.substep_ns
-            return 0
-        first = min((ch.stamps[0] for ch in self.wheels.values() if ch.stamps), default=None)
-        if first is None or first > now_ns:      # nothing to step yet: move the grid along
-            self.model_ns = now_ns - now_ns % self.substep_ns
-            return 0
-        if first > self.model_ns + self.substep_ns:
-            self.model_ns = first - first % self.substep_ns
-        n = (now_ns - self.model_ns) // self.substep_ns
+        if all(ch.fresh for ch in self.wheels.values()):   # nothing has stepped yet
+            first = min((ch.stamps[0] for ch in self.wheels.values() if ch.stamps),
+                        default=None)
+            if first is None or first > now_ns:    # nothing to step yet: move the grid along
+                self.model_ns = self._floor(now_ns)
+                return 0
+            lower = (self._floor(now_ns) - self._floor(self.max_catchup_ns)
+                     if self.model_ns is None else self.model_ns)
+            # the substep serving ``first`` ends at ceil(first / substep) * substep
+            self.model_ns = max(lower, (-(-first // self.substep_ns) - 1) * self.substep_ns)
+        return self._run((now_ns - self.model_ns) // self.substep_ns)
+
+    def _run(self, n: int) -> int:
+        """Run the next ``n`` substeps from the model time."""
         dt = self.substep_s
         for k in range(1, n + 1):
             t_k = self.model_ns + k * self.substep_ns
@@ -181,17 +215,59 @@ class TireGrid:
                 sample = self._select(ch, t_k)
                 if sample is None:
                     continue
-                out = ch.tire.step(dt, sample.contact)
+                out = ch.tire.step(0.0 if ch.fresh else dt, sample.contact)
                 if not _finite(out):
                     ch.tire.reset()      # a state that left the reals can't be stepped on
-                    ch.output, ch.sample = None, None
+                    ch.output, ch.sample, ch.fresh = None, None, True
                     ch.model_resets += 1
                     continue
                 ch.output = out
                 ch.sample = sample
                 ch.steps += 1
+                ch.fresh = False
         self.model_ns += n * self.substep_ns
         return n
+
+    # --- lock-step -----------------------------------------------------------------------
+    def lockstep_ready_ns(self) -> int | None:
+        """The latest substep end every wheel has input for (a sample stamped at or after
+        it), or None if a wheel has no sample."""
+        if not all(ch.stamps for ch in self.wheels.values()):
+            return None
+        return self._floor(min(ch.stamps[-1] for ch in self.wheels.values()))
+
+    def advance_lockstep(self) -> int:
+        """Lock-step: run every substep all wheels have input for; returns how many ran.
+
+        A gap of more than ``max_catchup`` after the model time is a new start: the tyres
+        are reset (counted in ``clock_jumps``), the samples before the gap dropped, and the
+        grid restarts at the first substep after it.
+        """
+        t = self.lockstep_ready_ns()
+        if t is None or (self.model_ns is not None and t <= self.model_ns):
+            return 0
+        if self.model_ns is not None and t - self.model_ns > self.max_catchup_ns:
+            self._reset()
+            self.clock_jumps += 1
+            for ch in self.wheels.values():
+                i = bisect.bisect_right(ch.stamps, t - self.substep_ns)
+                del ch.samples[:i], ch.stamps[:i]
+            self.model_ns = t - self.substep_ns
+            return self._run(1)
+        return self.advance_to(t)
+
+    def missing(self) -> list[str]:
+        """Lock-step: the wheels without input for the next substep while another wheel
+        has it (the grid waits for them)."""
+        nxt = (self.model_ns + self.substep_ns if self.model_ns is not None
+               else min((ch.stamps[0] for ch in self.wheels.values() if ch.stamps),
+                        default=None))
+        if nxt is None:
+            return []
+        lacking = [not ch.stamps or ch.stamps[-1] < nxt for ch in self.wheels.values()]
+        if all(lacking):
+            return []
+        return [w for w, m in zip(self.wheels, lacking) if m]
 
     def ready_ns(self, now_ns: int) -> int | None:
         """The latest time every wheel with recent input has samples for: advancing to it

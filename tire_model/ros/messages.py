@@ -9,7 +9,8 @@ Inputs (README "ROS 2 node"):
 
 - ``wheels/<w>/state`` (``nav_msgs/Odometry``): rejected when undecodable, in another
   ``header.frame_id`` than ``world_frame`` or ``child_frame_id`` than the wheel's frame,
-  stamped more than ``max_input_lead_s`` ahead of the clock (once the model clock runs), with ``load_source: topic`` before
+  stamped more than ``max_input_lead_s`` ahead of the clock (once the model clock runs; in
+  lock-step ahead of the model time), with ``load_source: topic`` before
   any load arrived, or outside the input limits (:class:`~tire_model.tire_grid.InputLimits`);
 - ``wheels/<w>/load`` (``geometry_msgs/WrenchStamped``, ``force.z``): rejected when
   undecodable, not finite, negative, or above ``load_fnomin`` x FNOMIN.
@@ -20,6 +21,7 @@ Every rejection is counted per wheel and kind, and the last reason kept, for
 from __future__ import annotations
 
 import math
+import time
 from collections import Counter
 from dataclasses import dataclass, field
 
@@ -62,8 +64,14 @@ class MessagePath:
     the first and every thousandth).
     """
 
-    def __init__(self, cfg: NodeConfig, tir: dict[str, TireParameters], on_reject=None):
+    def __init__(self, cfg: NodeConfig, tir: dict[str, TireParameters], on_reject=None,
+                 wall_ns=time.monotonic_ns):
         self.cfg = cfg
+        self.lockstep = cfg.mode == "lockstep"
+        # lock-step input timeouts run on a steady clock: the model time follows the stamps
+        self._wall_ns = wall_ns
+        self._last_input_wall: dict[str, int | None] = {w: None for w in cfg.wheel_names}
+        self._waiting_since: int | None = None   # wall time of the last step (or first input)
         self.tir = tir
         self.grid = node_config.build_grid(cfg, tir)
         self.stats = {w: InputStats() for w in cfg.wheel_names}
@@ -120,7 +128,13 @@ class MessagePath:
                          f"{self._frame[wheel]!r}")
             return None
         # ahead of the model clock: only once there is one (before the first tick a node on
-        # /clock may still be at time 0)
+        # /clock may still be at time 0); in lock-step the model time is the clock
+        if self.lockstep:
+            wall = self._wall_ns()
+            self._last_input_wall[wheel] = wall
+            if self._waiting_since is None:
+                self._waiting_since = wall
+            now_ns = self.grid.model_ns
         if now_ns is not None and self.grid.model_ns is not None and \
                 stamp - now_ns > self._max_lead_ns:
             self._reject(wheel, "stamp_ahead", f"stamped {(stamp - now_ns) * 1e-9:.6g} s ahead "
@@ -167,6 +181,22 @@ class MessagePath:
         """Advance the grid (TireGrid.advance_to)."""
         return self.grid.advance_to(now_ns)
 
+    def advance_lockstep(self) -> int:
+        """Lock-step: advance as far as every wheel's inputs go (TireGrid.advance_lockstep);
+        call it after every input. Returns the substeps run."""
+        n = self.grid.advance_lockstep()
+        if n:
+            self._waiting_since = self._wall_ns()
+        return n
+
+    def lockstep_waiting(self) -> tuple[list[str], float]:
+        """Lock-step: (wheels whose input for the next substep is missing while another
+        wheel's is in, seconds waited since the last step)."""
+        missing = self.grid.missing()
+        if not missing or self._waiting_since is None:
+            return [], 0.0
+        return missing, (self._wall_ns() - self._waiting_since) * 1e-9
+
     def encoded_outputs(self):
         """(wheel, {topic kind: bytes}) of every wheel that stepped, at the grid's model time:
         ``wrench`` about the wheel centre in the wheel frame, ``contact_wrench`` in ISO-W
@@ -187,17 +217,42 @@ class MessagePath:
             }
 
     # --- diagnostics ---------------------------------------------------------------------
+    def _has_next(self, ch) -> bool:
+        """Lock-step: the wheel's input for the next substep is in (it waits for others)."""
+        g = self.grid
+        return bool(ch.stamps) and g.model_ns is not None and \
+            ch.stamps[-1] >= g.model_ns + g.substep_ns
+
     def status(self, wheel: str, now_ns: int, late_ticks: int = 0) -> tuple[int, str, dict]:
         """(level OK/WARN/ERROR, message, key values) of a wheel for ``/diagnostics``."""
         ch = self.grid.wheels[wheel]
         st = self.stats[wheel]
         o = ch.output
         level, msgs = OK, []
-        if not ch.samples and o is None:
+        timeout = self.cfg.input_timeout_s
+        if self.lockstep:
+            missing, waited = self.lockstep_waiting()
+            last = self._last_input_wall[wheel]
+            if wheel in missing and waited > timeout:
+                nxt = self.grid.model_ns + self.grid.substep_ns if self.grid.model_ns \
+                    is not None else None
+                at = f"model time {nxt * 1e-9:.9g} s" if nxt is not None else "the first step"
+                level, msgs = ERROR, [
+                    f"lock-step waits for this wheel: no input for {at} after {waited:.3g} s "
+                    "while the other wheels' are in (not stepped, never guessed)"]
+            elif last is None:
+                level, msgs = ERROR, ["no input received"]
+            elif (self._wall_ns() - last) * 1e-9 > timeout and not self._has_next(ch):
+                level, msgs = WARN, [f"stale input (none in the last {timeout:g} s)"]
+            if ch.off_grid:
+                level = max(level, WARN)
+                msgs.append(f"{ch.off_grid} inputs not stamped on the substep grid "
+                            f"({self.grid.substep_s:g} s): lock-step outputs only on it")
+        elif not ch.samples and o is None:
             level, msgs = ERROR, ["no input received" if not st.received
                                   else "no valid input received"]
         elif self.grid.is_stale(wheel, now_ns):
-            level, msgs = WARN, [f"stale input (none in the last {self.cfg.input_timeout_s:g} s)"]
+            level, msgs = WARN, [f"stale input (none in the last {timeout:g} s)"]
         if st.rejected:
             level = max(level, WARN)
             kinds = ", ".join(f"{k} {n}" for k, n in sorted(st.rejected.items()))
@@ -224,6 +279,8 @@ class MessagePath:
                   "superseded": ch.superseded, "dropped": ch.overflow,
                   "tyre_resets": ch.model_resets, "limited_outputs": st.limited,
                   "late_ticks": late_ticks, "clock_jumps": self.grid.clock_jumps,
+                  "mode": self.cfg.mode, "restarts": self.grid.restarts,
+                  "off_grid_inputs": ch.off_grid,
                   "model_steps": ch.steps, "model_time": self.grid.model_ns,
                   "late_inputs": ch.late, "tir": self.tir[wheel].path}
         if o is not None:

@@ -17,6 +17,7 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import (FloatingPointRange, ParameterDescriptor, ParameterType,
                                 SetParametersResult)
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -63,13 +64,24 @@ class TireNode(Node):
                                                         f"wheels/{w}/contact_wrench", out_qos),
                 "slip": self.create_publisher(Float64MultiArray, f"wheels/{w}/slip", out_qos)}
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", out_qos)
-        self.timer = self.create_timer(1.0 / self.cfg.rate_hz, self._tick)
-        self.diag_timer = self.create_timer(1.0, self._publish_diagnostics)
+        self.lockstep = self.cfg.mode == "lockstep"
+        self._jumps = 0
+        if self.lockstep:
+            # co-simulation: inputs drive the model, no timer steps; diagnostics on a steady
+            # clock, so that a missing input is reported even when /clock stands still
+            self.timer = None
+            self.diag_timer = self.create_timer(1.0, self._publish_diagnostics,
+                                                clock=Clock(clock_type=ClockType.STEADY_TIME))
+        else:
+            self.timer = self.create_timer(1.0 / self.cfg.rate_hz, self._tick)
+            self.diag_timer = self.create_timer(1.0, self._publish_diagnostics)
         self._pending: NodeConfig | None = None
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
+        timing = ("in lock-step with their inputs" if self.lockstep
+                  else f"at {self.cfg.rate_hz:g} Hz")
         self.get_logger().info(
-            f"serving {len(self.cfg.wheels)} wheels at {self.cfg.rate_hz:g} Hz, substep "
+            f"serving {len(self.cfg.wheels)} wheels {timing}, substep "
             f"{self.path.grid.substep_s * 1e3:g} ms, model {self.cfg.model}, load from "
             f"{self.cfg.load_source}")
 
@@ -120,7 +132,7 @@ class TireNode(Node):
             return
         old, self.cfg = self.cfg, self.cfg.replace(**changes)
         self.path.reconfigure(self.cfg)
-        if self.cfg.rate_hz != old.rate_hz:
+        if self.cfg.rate_hz != old.rate_hz and self.timer is not None:
             self.timer.cancel()
             self.timer = self.create_timer(1.0 / self.cfg.rate_hz, self._tick)
         self.get_logger().info(f"parameters changed: {changes}")
@@ -132,6 +144,17 @@ class TireNode(Node):
             self.get_logger().warning(f"wheel {w}: input rejected ({n} so far): {reason}")
 
     def _on_state(self, w: str, raw: bytes) -> None:
+        if self.lockstep:
+            if self.path.on_state(w, raw, None) is not None:
+                n = self.path.advance_lockstep()
+                grid = self.path.grid
+                if grid.clock_jumps + grid.restarts != self._jumps:
+                    self._jumps = grid.clock_jumps + grid.restarts
+                    self.get_logger().warning("lock-step: inputs jumped in time (a restart of "
+                                              "the simulation): tyre states reset")
+                if n > 0:
+                    self._publish_outputs()
+            return
         now = self.get_clock().now().nanoseconds
         if self.path.on_state(w, raw, now) is not None and self.cfg.step_on_input:
             self._advance(self.path.grid.ready_ns(now))
@@ -157,6 +180,9 @@ class TireNode(Node):
             return
         if n == 0:
             return
+        self._publish_outputs()
+
+    def _publish_outputs(self) -> None:
         for w, encoded in self.path.encoded_outputs():
             pubs = self.pub[w]
             for kind, raw in encoded.items():   # published raw: no message objects built
