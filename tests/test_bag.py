@@ -42,7 +42,7 @@ def test_golden_bag_regression(replayed, capsys):
     golden bag was made (scripts/make_golden_bag.py); the physics is tested elsewhere."""
     assert bag.main(["compare", GOLDEN, replayed, "--topics", *OUTPUT_TOPICS]) == 0
     out = capsys.readouterr().out
-    assert "800 matched, 0 only in A, 0 only in B" in out
+    assert "801 matched, 0 only in A, 0 only in B" in out
 
 
 def test_golden_bag_detects_a_changed_coefficient(tmp_path, cfg):
@@ -64,7 +64,7 @@ def test_replay_is_deterministic(tmp_path, cfg, replayed):
     again = str(tmp_path / "again")
     bag_files.replay(GOLDEN, cfg, again, progress=False)
     comp = bag_files.compare(replayed, again, atol=0.0, rtol=0.0)
-    assert not comp.regression() and sum(comp.matched.values()) == 4800
+    assert not comp.regression() and sum(comp.matched.values()) == 4806
 
 
 def test_bags_pass_the_jazzy_format_check(tmp_path, cfg, replayed):
@@ -136,4 +136,4 @@ def test_live_node_recorded_equals_offline_replay(tmp_path, replayed):
           f"{worst:.3g}; only offline {sum(len(v) for v in comp.missing.values())}, only "
           f"live {sum(len(v) for v in comp.extra.values())}")
     assert not comp.regression(allow_missing=True)
-    assert matched >= 0.9 * 4800                 # a few /clock messages may be lost
+    assert matched >= 0.9 * 4806                 # a few /clock messages may be lost

@@ -105,6 +105,16 @@ class TireGrid:
         self.clock_jumps = 0       # resets by a clock jump (advance_to returned -1)
         self.lockstep = lockstep
         self.restarts = 0          # lock-step: resets by a sample stamped back in time
+        self._warm_up()
+
+    def _warm_up(self) -> None:
+        """Step every tyre once and reset it: the Magic Formula specialises itself to the
+        tyre on its first call (0.1-0.3 s), which must not fall on the first served step."""
+        for ch in self.wheels.values():
+            p = ch.tire.params
+            ch.tire.step(0.0, ContactState(vx=10.0, vy=0.0, omega=10.0 / p.UNLOADED_RADIUS,
+                                           gamma=0.0, yaw_rate=0.0, fz=p.FNOMIN))
+            ch.tire.reset()
 
     # --- inputs --------------------------------------------------------------------------
     def add_sample(self, wheel: str, sample: WheelSample) -> None:
@@ -170,6 +180,7 @@ class TireGrid:
             raise ValueError(f"tires for {sorted(tires)}, expected {sorted(self.wheels)}")
         for name, tire in tires.items():
             self.wheels[name].tire = tire
+        self._warm_up()
         self.reset()
 
     def set_input_timeout(self, seconds: float) -> None:
