@@ -131,7 +131,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if getattr(args, "rate", 1.0) <= 0:
         ap.error("--rate must be positive")
-    extras.require(f"tire-bag {args.cmd}", *NEEDS[args.cmd],
+    extras.require(f"tire-bag {args.cmd}", *NEEDS.get(args.cmd, ("rosbags", "yaml")),
                    *(("matplotlib",) if getattr(args, "plot", None) else ()))
     try:
         return args.func(args)
