@@ -22,8 +22,6 @@ PIP_ONLY = {"rosbags": "rosbags", "mcap": "mcap"}
 # module -> the distribution setup.py names
 PIP_DIST = {"numpy": "numpy", "numba": "numba", "matplotlib": "matplotlib", "yaml": "PyYAML",
             "rosbags": "rosbags", "mcap": "mcap"}
-# declared before the code imports it: the compiled core (issue 14) moves to numba @njit
-DECLARED_AHEAD = {"python3-numba"}
 ROS_PACKAGE = re.compile(r"^(rclpy|rcl_interfaces|\w+_msgs|\w+_interfaces)$")
 
 
@@ -94,7 +92,7 @@ def test_package_xml_declares_nothing_unused():
     deps = package_xml()
     used = {key_of(m) for m in third_party_imports("tire_model")}
     test_used = {key_of(m) for m in third_party_imports("tests")}
-    unused = sorted(deps.get("exec_depend", set()) - used - DECLARED_AHEAD)
+    unused = sorted(deps.get("exec_depend", set()) - used)
     assert not unused, f"package.xml declares {unused}, which tire_model/ does not import"
     stale = sorted(deps.get("test_depend", set()) - test_used)
     assert not stale, f"package.xml test_depend {stale} is not imported by tests/"
