@@ -94,6 +94,12 @@ GLOBAL = _specs(
     ParamSpec("executor", "events", "rclpy executor", choices=("events", "single_threaded")),
     ParamSpec("step_on_input", False, "also advance as soon as every active wheel's input for "
               "the next substep has arrived (lower latency; same results)"),
+    ParamSpec("low_speed_damping", 770.0, "low-speed damping D_low at standstill [N s/m] "
+              "(report eq. 23-24: 2 x 385); raise it for a standstill that settles faster",
+              (0.0, 1e6)),
+    ParamSpec("input_hold", "first_order", "wheel-state inputs between two samples: linear "
+              "(first_order) or the newest held (zero_order)",
+              choices=("first_order", "zero_order")),
     ParamSpec("mode", "timer", "timer: advance on a fixed-rate timer to the clock; lockstep: "
               "co-simulation, advance as soon as every wheel's input for the next substep has "
               "arrived, whatever the clock (README \"Co-simulation\")",
@@ -164,6 +170,8 @@ class NodeConfig:
     executor: str = "events"
     step_on_input: bool = False
     mode: str = "timer"
+    low_speed_damping: float = 770.0
+    input_hold: str = "first_order"
 
     @classmethod
     def from_values(cls, values: dict, wheel_values: dict[str, dict] | None = None
@@ -231,7 +239,8 @@ def make_tire(cfg: NodeConfig, wheel: str, params: tire_properties.TireParameter
     try:
         return Tire(params, model=cfg.model, relaxation_form=cfg.relaxation,
                     c_fx=cfg.carcass_stiffness_x or None, c_fy=cfg.carcass_stiffness_y or None,
-                    side=wc.side, friction_scale=cfg.friction_scale, pressure=wc.pressure)
+                    side=wc.side, friction_scale=cfg.friction_scale, pressure=wc.pressure,
+                    low_speed_damping=cfg.low_speed_damping, input_hold=cfg.input_hold)
     except ValueError as exc:
         raise ConfigError(f"wheel {wheel}: {exc}") from None
 

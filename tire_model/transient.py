@@ -15,7 +15,8 @@ steady-state Magic Formula. phi' drives the MF 6.x turn-slip terms when USE_MODE
 turn slip (units digit 5); otherwise it is reported, not used.
 
 Integration: each ODE is dx/dt = a(t) - b x with b = |V_x| / sigma >= 0 frozen over the
-step and the input a(t) linear between the previous and the current sample; its exact
+step and the input a(t) linear between the previous and the current sample (or, with
+``input_hold='zero_order'``, held at the current one); its exact
 solution (the exponential integrator below) is exact for constant slip, unconditionally
 stable for any step and any speed, and needs no division by V_x: standstill and
 reversing are ordinary inputs.
@@ -23,7 +24,7 @@ reversing are ordinary inputs.
 Low speed (|V_x| < VXLOW):
 
 - damping, report eq. 23-24: D_low = k_vlow (1 + cos(pi |V_x| / VXLOW)) / 2 with
-  k_vlow = 770 N s/m (the report's 385 (1 + cos)); it adds D_low V_y / |C_Fa| to tan(alpha')
+  k_vlow = 770 N s/m by default (the report's 385 (1 + cos); ``low_speed_damping``); it adds D_low V_y / |C_Fa| to tan(alpha')
   and - D_low V_sx / C_Fk to kappa'. It may reduce a transient slip to zero but never
   reverses its sign: it damps the carcass, it does not push it the other way;
 - sliding limit: at standstill nothing relaxes the deflection (b = 0), so it integrates
@@ -62,8 +63,8 @@ TIRE_FLAGS = {**mf.FLAGS, "airborne": AIRBORNE, "low_speed_damping": LOW_SPEED_D
 NAN = math.nan
 
 # Slots of a wheel's settings row (G_), state row (S_), input row (I_) and output row (O_).
-G_STEADY, G_NONLINEAR, G_FORM, G_C_FX, G_C_FY, G_PRESSURE, G_DPI = range(7)
-N_SETTINGS = 7
+G_STEADY, G_NONLINEAR, G_FORM, G_C_FX, G_C_FY, G_PRESSURE, G_DPI, G_K_VLOW, G_ZOH = range(9)
+N_SETTINGS = 9
 (S_U, S_V_ALPHA, S_V_GAMMA, S_V_PHI, S_A0, S_A1, S_A2, S_A3, S_HAS_PREV, S_KAPPA_SLIDE,
  S_ALPHA_SLIDE, S_TIME, S_SIGMA_ALPHA, S_FX, S_FY) = range(15)
 N_STATE = 15
@@ -283,7 +284,7 @@ def step_wheel(c, cp, g, st, inp, dt, out):
     else:
         a1_0, a1_1, a1_2 = -vsx, vy, ax * gamma_c
         a1_3 = spin_slip_rate_term(vx, omega, gamma_c, inp[I_YAW_RATE], _eps_gamma(c, fz))
-        if st[S_HAS_PREV]:
+        if st[S_HAS_PREV] and not g[G_ZOH]:     # first-order hold, or the newest held
             a0_0, a0_1, a0_2, a0_3 = st[S_A0], st[S_A1], st[S_A2], st[S_A3]
         else:
             a0_0, a0_1, a0_2, a0_3 = a1_0, a1_1, a1_2, a1_3
@@ -319,7 +320,7 @@ def step_wheel(c, cp, g, st, inp, dt, out):
         gt = st[S_V_GAMMA] / sa_g                            # eq. 21
         pt = st[S_V_PHI] / sa_g                              # eq. 22
         if r < 1.0 and not airborne:                         # eq. 23-24
-            d_low = 0.5 * K_VLOW * (1.0 + cos(math.pi * r))
+            d_low = 0.5 * g[G_K_VLOW] * (1.0 + cos(math.pi * r))
             kxk = mf.kxk(c, fz, (fz - c[FZ0P]) / c[FZ0P], dpi)
             kya = abs(mf.kya(c, fz, gamma_c * c[LGAY], dpi))
             kt = _damped(kt, -d_low * vsx / kxk if kxk > 0 else 0.0)
@@ -368,8 +369,11 @@ class Tire:
     ``nonlinear``: report eq. 25, sigma_alpha scaled by the slope of Fy at alpha'
     over the cornering stiffness (for inputs up to 15 Hz). ``side``: 'left' / 'right', the
     side the wheel is mounted on (None: as the file says). ``friction_scale`` multiplies
-    LMUX and LMUY. Vertical load: the ContactState's ``fz`` when given, otherwise from the
-    penetration with the file's vertical stiffness and damping.
+    LMUX and LMUY. ``low_speed_damping``: D_low of eq. 23 at standstill [N s/m] (default
+    the report's 2 x 385). ``input_hold``: the ODE inputs between two samples, linear
+    ('first_order', default) or the newest held ('zero_order'). Vertical load: the
+    ContactState's ``fz`` when given, otherwise from the penetration with the file's
+    vertical stiffness and damping.
 
     Its state, settings and coefficients are rows of float arrays (``state_row``,
     ``settings``, ``coeffs.array``): :class:`tire_model.batch.TireBatch` steps many tyres
@@ -380,11 +384,16 @@ class Tire:
                  relaxation_form: str = "auto", c_fx: float | None = None,
                  c_fy: float | None = None, nonlinear: bool = False, side: str | None = None,
                  friction_scale: float = 1.0, use_mode: int | None = None,
-                 pressure: float | None = None):
+                 pressure: float | None = None, low_speed_damping: float = K_VLOW,
+                 input_hold: str = "first_order"):
         if model not in ("transient", "steady"):
             raise ValueError(f"model {model!r}: 'transient' or 'steady'")
         if not (friction_scale > 0.0 and math.isfinite(friction_scale)):
             raise ValueError(f"friction_scale must be positive, is {friction_scale}")
+        if not (math.isfinite(low_speed_damping) and low_speed_damping >= 0.0):
+            raise ValueError(f"low_speed_damping must be >= 0 [N s/m], is {low_speed_damping}")
+        if input_hold not in ("first_order", "zero_order"):
+            raise ValueError(f"input_hold {input_hold!r}: 'first_order' or 'zero_order'")
         if friction_scale != 1.0:
             params = params.with_values(LMUX=params.LMUX * friction_scale,
                                         LMUY=params.LMUY * friction_scale)
@@ -407,7 +416,8 @@ class Tire:
         # validate the relaxation settings now, not at the first step
         form, cfx, cfy = relaxation.form_code(c, relaxation_form, c_fx, c_fy)
         self.settings = np.array([float(model == "steady"), float(nonlinear), form, cfx, cfy,
-                                  self.pressure, self.dpi])
+                                  self.pressure, self.dpi, float(low_speed_damping),
+                                  float(input_hold == "zero_order")])
         self.settings.flags.writeable = False
         self.state_row = np.empty(N_STATE)
         self.reset()
