@@ -1,0 +1,228 @@
+#!/usr/bin/env python3
+"""How strong is the test suite? Plant plausible one-line mistakes, one at a time, and count
+how many the tests catch (issue 11).
+
+Each mutant is applied to a scratch copy of the tree in /tmp (never to the working files),
+then the tests run there:
+
+1. the fast subset (everything but the ROS process tests and the bag files: `-x -q`);
+2. only if that passes and the mutant sits in code the ROS tests exercise differently from
+   the offline path (the message path, the output frames, the scheduling), the ROS tests.
+   Core-model mutants are not rerun there: the node tests compare the node with the offline
+   TireGrid on the same code, so a model mistake changes both sides alike, and the golden
+   bag is a regression record, not an independent truth (``--with-bag`` counts it anyway).
+
+The mutants were written before the tests of issue 11 step 3 (held out): they are what a
+careful engineer might plausibly get wrong, not tuned to the tests.
+
+    .venv/bin/python scripts/mutation_check.py            # all mutants (~15-25 min, 2 cores)
+    .venv/bin/python scripts/mutation_check.py -k frames  # a subset by id substring
+    .venv/bin/python scripts/mutation_check.py --list     # print the mutants
+
+Prints one line per mutant (caught / MISSED / n/a, which test caught it) and the caught rate.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SHARED = os.path.normpath(os.path.join(ROOT, "..", "shared"))
+MF, TR, KI, FR, RX, GR, MS = ("tire_model/magic_formula.py", "tire_model/transient.py",
+                              "tire_model/kinematics.py", "tire_model/frames.py",
+                              "tire_model/relaxation.py", "tire_model/tire_grid.py",
+                              "tire_model/ros/messages.py")
+ROS_TESTS = ("tests/test_node.py", "tests/test_bag.py")
+ROS_AFFECTED = (GR, MS)   # files whose mistakes the offline comparison cannot see
+
+# (id, file, original text (must occur exactly once), mistaken text)
+MUTANTS = [
+    # --- model: scaling factors -------------------------------------------------------
+    ("mf-trail-lfzo", MF, "self.TRAIL_LFZO = self.LFZO if mf_tyre else 1.0",
+     "self.TRAIL_LFZO = 1.0"),
+    ("mf-arm-fz0", MF, "self.S_FZ0 = self.FNOMIN if mf_tyre else self.FZ0P",
+     "self.S_FZ0 = self.FZ0P"),
+    ("mf-fz0p", MF, "self.FZ0P = self.FNOMIN * self.LFZO", "self.FZ0P = self.FNOMIN"),
+    ("mf-arm-ls", MF, "+ (c.SSZ3 + c.SSZ4 * dfz) * gz) * c.LS)",
+     "+ (c.SSZ3 + c.SSZ4 * dfz) * gz))"),
+    ("mf-lxal", MF, "* c.LXAL\n", "\n"),
+    ("mf-lvyka", MF, "* c.LVYKA * smooth", "* smooth"),
+    ("mf-lvmx", MF, "c.QSX1 * c.LVMX", "c.QSX1"),
+    ("mf-lres", MF, "* ((c.QDZ6 + c.QDZ7 * dfz) * c.LRES", "* ((c.QDZ6 + c.QDZ7 * dfz)"),
+    ("mf-bt-lmuy", MF, "* (1.0 + c.QBZ4 * gz + c.QBZ5 * fabs(gz)) * c.LKY / lmuy)",
+     "* (1.0 + c.QBZ4 * gz + c.QBZ5 * fabs(gz)) * c.LKY * lmuy)"),
+    # --- model: pressure ----------------------------------------------------------------
+    ("mf-kya-ppy1", MF, "c.PKY1 * c.FZ0P * (1.0 + c.PPY1 * dpi)",
+     "c.PKY1 * c.FZ0P * (1.0 - c.PPY1 * dpi)"),
+    ("mf-kya-ppy2", MF, "* (1.0 + c.PPY2 * dpi)))) * c.LKY",
+     "* (1.0 + c.PPY1 * dpi)))) * c.LKY"),
+    ("mf-my-qsy8", MF, "(press / c.NOMPRES) ** c.QSY8", "(press / c.INFLPRES) ** c.QSY8"),
+    ("mf-my-camber", MF, "(c.QSY5 + c.QSY6 * fzr) * gamma * gamma",
+     "(c.QSY5 + c.QSY6 * fzr) * gamma"),
+    # --- model: low speed ---------------------------------------------------------------
+    ("mf-lowspeed-alpha", MF,
+     "alpha = alpha * minimum((1.0 + fabs(tan(alpha))) * ax * c.INV_VXLOW, 1.0)",
+     "alpha = alpha * minimum(ax * c.INV_VXLOW, 1.0)"),
+    ("mf-lowspeed-kappa", MF, "kappa = kappa * lin", "kappa = kappa * smooth"),
+    ("mf-lowspeed-smooth", MF, "smooth = 0.5 * (1.0 - cos(PI * lin))", "smooth = lin"),
+    ("mf-my-ramp-dir", MF, "ramp = clip(v_roll * c.INV_VXLOW, -1.0, 1.0)",
+     "ramp = clip(fabs(v_roll) * c.INV_VXLOW, -1.0, 1.0)"),
+    # --- model: reversing ---------------------------------------------------------------
+    ("mf-shx-dirn", MF, "SHx = (c.PHX1 + c.PHX2 * dfz) * c.LHX * smooth * dirn",
+     "SHx = (c.PHX1 + c.PHX2 * dfz) * c.LHX * smooth"),
+    ("mf-svx-dirn", MF, "* c.LVX * lmux * smooth * dirn", "* c.LVX * lmux * smooth"),
+    ("mf-shy-all-dirn", MF,
+     "SHy = ((c.PHY1 + c.PHY2 * dfz) * c.LHY * dirn + c.PHY3 * gy) * smooth",
+     "SHy = ((c.PHY1 + c.PHY2 * dfz) * c.LHY + c.PHY3 * gy) * smooth * dirn"),
+    ("mf6-svy-dirn", MF, "SVy = (svy + SVyg) * smooth  ", "SVy = (svy + SVyg) * smooth * dirn"),
+    # --- kinematics -----------------------------------------------------------------------
+    ("kin-kappa-vx", KI, "return -vsx / ax, math.atan(vy / ax)",
+     "return -vsx / vx, math.atan(vy / ax)"),
+    ("kin-alpha-vx", KI, "return -vsx / ax, math.atan(vy / ax)",
+     "return -vsx / ax, math.atan(vy / vx)"),
+    ("kin-spin-sign", KI, "return -sign * (yaw_rate - (1.0 - eps_gamma) * omega * math.sin(gamma))",
+     "return -sign * (yaw_rate + (1.0 - eps_gamma) * omega * math.sin(gamma))"),
+    ("kin-yaw-rate", KI, "yaw_rate=wz - omega * sin_g,", "yaw_rate=wz,"),
+    ("kin-heading", KI, "xcx, xcy = ey / nx, -ex / nx", "xcx, xcy = -ey / nx, ex / nx"),
+    ("kin-camber-sign", KI, "gamma = math.asin(sin_g)", "gamma = -math.asin(sin_g)"),
+    ("kin-arm-y", KI, "centre_to_contact=(dx * xcx + dy * xcy, dx * ycx + dy * ycy, dz))",
+     "centre_to_contact=(dx * xcx + dy * xcy, -(dx * ycx + dy * ycy), dz))"),
+    ("kin-pen-rate", KI, "penetration_rate=-vz_w / uz", "penetration_rate=vz_w / uz"),
+    # --- frames ---------------------------------------------------------------------------
+    ("frames-quat-row3", FR, "(xz - wy, yz + wx, 1.0 - xx - yy))",
+     "(xz + wy, yz - wx, 1.0 - xx - yy))"),
+    ("frames-side", FR, 'if file_side in ("LEFT", "RIGHT") and file_side.lower() != side:',
+     'if file_side in ("LEFT", "RIGHT") and file_side.lower() == side:'),
+    ("grid-force-rot", GR,
+     "force = frames.rotate_t(Rw, frames.rotate(output.rotation, output.force))",
+     "force = frames.rotate(Rw, frames.rotate(output.rotation, output.force))"),
+    ("grid-moment-contact", GR,
+     "moment = frames.rotate_t(Rw, frames.rotate(output.rotation, output.moment_centre))",
+     "moment = frames.rotate_t(Rw, frames.rotate(output.rotation, output.moment))"),
+    # --- transient ------------------------------------------------------------------------
+    ("tr-damp-size", TR, "d_low = 0.5 * K_VLOW * (1.0 + math.cos(math.pi * r))",
+     "d_low = K_VLOW * (1.0 + math.cos(math.pi * r))"),
+    ("tr-damp-dir-y", TR, "tan_at = _damped(tan_at, d_low * cs.vy / kya if kya > 0 else 0.0)",
+     "tan_at = _damped(tan_at, -d_low * cs.vy / kya if kya > 0 else 0.0)"),
+    ("tr-damp-dir-x", TR, "kt = _damped(kt, -d_low * vsx / kxk if kxk > 0 else 0.0)",
+     "kt = _damped(kt, d_low * vsx / kxk if kxk > 0 else 0.0)"),
+    ("tr-nl-rescale", TR, "st.v_alpha *= sa / st.sigma_alpha",
+     "st.v_alpha *= st.sigma_alpha / sa"),
+    ("tr-nl-ratio", TR, "return sigma0 * max(0.05, min(1.0, abs(slope / f0.kya))) if f0.kya else sigma0",
+     "return sigma0 * max(0.05, min(1.0, abs(f0.kya / slope))) if f0.kya else sigma0"),
+    ("tr-sigma-camber", TR, "sk, sa_g = self.sigmas(fz, gamma_c)",
+     "sk, sa_g = self.sigmas(fz, 0.0)"),
+    ("tr-camber-input", TR, "a1 = (-vsx, cs.vy, ax * gamma_c,", "a1 = (-vsx, cs.vy, vx * gamma_c,"),
+    ("tr-mcz", TR, "mcz = mz + r_pc[0] * fy - r_pc[1] * fx", "mcz = mz - r_pc[0] * fy + r_pc[1] * fx"),
+    ("tr-mcx", TR, "mcx = mx + r_pc[1] * fz - r_pc[2] * fy", "mcx = mx + r_pc[1] * fz + r_pc[2] * fy"),
+    ("tr-input-ramp", TR, "a0 = a1 if st.a_prev is None else st.a_prev", "a0 = a1"),
+    ("rx-camber-sign", RX, "* (1.0 - c.PKY3 * abs(gamma * c.LGAY)) * c.UNLOADED_RADIUS",
+     "* (1.0 + c.PKY3 * abs(gamma * c.LGAY)) * c.UNLOADED_RADIUS"),
+    ("rx-pacejka-camber", RX, "return abs(cornering_stiffness(c, fz, gamma * c.LGAY, dpi)) / c_fy",
+     "return abs(cornering_stiffness(c, fz, 0.0, dpi)) / c_fy"),
+    # --- scheduling -----------------------------------------------------------------------
+    ("grid-substep-ceil", GR, "k = -(-stamp // self.substep_ns)", "k = stamp // self.substep_ns"),
+    ("grid-select-left", GR, "i = bisect.bisect_right(ch.stamps, t_ns) - 1",
+     "i = bisect.bisect_left(ch.stamps, t_ns) - 1"),
+    ("grid-n-plus-one", GR, "n = (now_ns - self.model_ns) // self.substep_ns",
+     "n = (now_ns - self.model_ns) // self.substep_ns + 1"),
+    ("grid-first-align", GR,
+     "if self.model_ns is None:\n            self.model_ns = now_ns - now_ns % self.substep_ns",
+     "if self.model_ns is None:\n            self.model_ns = now_ns"),
+    # --- output frames ---------------------------------------------------------------------
+    ("msg-contact-frame", MS, "cdr.encode_wrench_stamped(stamp, self._contact[w], o.force,",
+     "cdr.encode_wrench_stamped(stamp, self._frame[w], o.force,"),
+    ("msg-wheel-frame", MS, "cdr.encode_wrench_stamped(stamp, self._frame[w], fw, mw)",
+     "cdr.encode_wrench_stamped(stamp, self._contact[w], fw, mw)"),
+]
+
+
+def _copy_tree(dst: str) -> None:
+    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard"], cwd=ROOT,
+                           capture_output=True, text=True, check=True).stdout.split("\n")
+    for f in filter(None, files):
+        src = os.path.join(ROOT, f)
+        if not os.path.isfile(src):
+            continue
+        os.makedirs(os.path.dirname(os.path.join(dst, f)), exist_ok=True)
+        shutil.copy2(src, os.path.join(dst, f))
+
+
+def _pytest(tree: str, args: list[str], timeout: float) -> tuple[bool, str]:
+    env = dict(os.environ, PYTHONPATH=tree, PYTHONDONTWRITEBYTECODE="1")
+    env.setdefault("ROS_DOMAIN_ID", "100")
+    env.setdefault("TIRE_TEST_DOMAIN_BASE", env["ROS_DOMAIN_ID"])
+    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
+           "-o", "addopts=", *args]
+    try:
+        p = subprocess.run(cmd, cwd=tree, env=env, capture_output=True, text=True,
+                           timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return False, "timeout"
+    failed = [ln.split(" ")[1] for ln in p.stdout.splitlines() if ln.startswith("FAILED ")
+              or ln.startswith("ERROR ")]
+    return p.returncode == 0, (failed[0] if failed else p.stdout.strip().splitlines()[-1:]
+                               and p.stdout.strip().splitlines()[-1])
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("-k", default="", help="only mutants whose id contains this")
+    ap.add_argument("--list", action="store_true")
+    ap.add_argument("--with-bag", action="store_true",
+                    help="also run the ROS and bag tests for core-model mutants")
+    ap.add_argument("--timeout", type=float, default=900.0)
+    a = ap.parse_args()
+    chosen = [m for m in MUTANTS if a.k in m[0]]
+    if a.list:
+        for mid, f, old, new in chosen:
+            print(f"{mid:22s} {f}: {old.strip()!r} -> {new.strip()!r}")
+        return 0
+    base = tempfile.mkdtemp(prefix="tire_mutants_")
+    if os.path.isdir(SHARED):
+        os.symlink(SHARED, os.path.join(base, "shared"))   # the tests read ../shared
+    tree = os.path.join(base, "tree")
+    _copy_tree(tree)
+    fast = ["tests", *(f"--ignore={t}" for t in ROS_TESTS)]
+    ok, why = _pytest(tree, fast, a.timeout)
+    if not ok:
+        print(f"the unmutated fast suite fails in the copy ({why}): fix that first")
+        return 2
+    caught = missed = na = 0
+    t0 = time.time()
+    for mid, rel, old, new in chosen:
+        path = os.path.join(tree, rel)
+        text = open(path, encoding="utf-8").read()
+        if text.count(old) != 1:
+            print(f"n/a     {mid:22s} (text found {text.count(old)} times: code changed)")
+            na += 1
+            continue
+        open(path, "w", encoding="utf-8").write(text.replace(old, new))
+        try:
+            ok, why = _pytest(tree, fast, a.timeout)
+            stage = "fast"
+            if ok and (rel in ROS_AFFECTED or a.with_bag):
+                ok, why = _pytest(tree, list(ROS_TESTS), a.timeout)
+                stage = "ros"
+        finally:
+            open(path, "w", encoding="utf-8").write(text)
+        if ok:
+            missed += 1
+            print(f"MISSED  {mid:22s} {rel}", flush=True)
+        else:
+            caught += 1
+            print(f"caught  {mid:22s} by {why} ({stage})", flush=True)
+    shutil.rmtree(base, ignore_errors=True)
+    n = caught + missed
+    print(f"\n{caught}/{n} mutants caught ({100.0 * caught / max(n, 1):.1f} %), {na} not "
+          f"applicable, {time.time() - t0:.0f} s")
+    return 0 if n and caught / n >= 0.95 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
