@@ -127,3 +127,13 @@ def test_aligning_moment_of_a_symmetric_tyre_turns_with_travel(name):
         assert back.fy == pytest.approx(fwd.fy, rel=1e-12)
         assert back.mz == pytest.approx(-fwd.mz, rel=1e-9, abs=1e-9)
         assert abs(fwd.mz) > 1.0
+
+
+@pytest.mark.parametrize("name", FILES)
+@pytest.mark.parametrize("vx", [V, 0.5, -0.5, -V])
+def test_rolling_resistance_opposes_the_rolling(name, vx):
+    """My is negative rolling forwards (oracle README) and positive rolling backwards: the
+    moment always opposes the spin, also at low speed."""
+    c = mf.Coefficients(tire_properties.load(shared_path("tir", name)), use_mode=4)
+    my = mf.evaluate(c, 5000.0, 0.0, 0.0, 0.0, vx).my
+    assert math.copysign(1.0, vx) * my < -1.0

@@ -98,7 +98,8 @@ def contact_from_wheel(position, rotation, velocity, angular_velocity, unloaded_
     rotation_c = ((xcx, ycx, 0.0), (xcy, ycy, 0.0), (0.0, 0.0, 1.0))
     return ContactState(
         vx=vx_w * xcx + vy_w * xcy, vy=vx_w * ycx + vy_w * ycy, omega=omega, gamma=gamma,
-        yaw_rate=wz - omega * sin_g,            # carrier yaw: body rate less the spin part
+        # carrier yaw b from w = a e_y + b z + c x_c (e_y . z = sin_g: not orthogonal)
+        yaw_rate=(wz - omega * sin_g) / (1.0 - sin_g * sin_g),
         penetration=unloaded_radius - reach, penetration_rate=-vz_w / uz,
         rotation=rotation_c,
         centre_to_contact=(dx * xcx + dy * xcy, dx * ycx + dy * ycy, dz))
