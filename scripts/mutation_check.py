@@ -5,7 +5,8 @@ how many the tests catch (issue 11).
 Each mutant is applied to a scratch copy of the tree in /tmp (never to the working files),
 then the tests run there:
 
-1. the fast subset (everything but the ROS process tests and the bag files: `-x -q`);
+1. the fast subset (everything but the ROS process tests, the bag files and the three
+   slow maneuver tests: `-x -q`), then, if nothing failed, the slow maneuver tests;
 2. only if that passes and the mutant sits in code the ROS tests exercise differently from
    the offline path (the message path, the output frames, the scheduling), the ROS tests.
    Core-model mutants are not rerun there: the node tests compare the node with the offline
@@ -39,6 +40,8 @@ MF, TR, KI, FR, RX, GR, MS = ("tire_model/magic_formula.py", "tire_model/transie
                               "tire_model/ros/messages.py")
 ROS_TESTS = ("tests/test_node.py", "tests/test_bag.py")
 ROS_AFFECTED = (GR, MS)   # files whose mistakes the offline comparison cannot see
+SLOW = ("tests/test_transient.py::test_report_maneuvers_converge_in_dt",
+        "tests/test_transient.py::test_standstill_with_noise_stays_bounded")
 
 # (id, file, original text (must occur exactly once), mistaken text)
 MUTANTS = [
@@ -87,7 +90,8 @@ MUTANTS = [
      "return -vsx / ax, math.atan(vy / vx)"),
     ("kin-spin-sign", KI, "return -sign * (yaw_rate - (1.0 - eps_gamma) * omega * math.sin(gamma))",
      "return -sign * (yaw_rate + (1.0 - eps_gamma) * omega * math.sin(gamma))"),
-    ("kin-yaw-rate", KI, "yaw_rate=wz - omega * sin_g,", "yaw_rate=wz,"),
+    ("kin-yaw-rate", KI, "yaw_rate=(wz - omega * sin_g) / (1.0 - sin_g * sin_g),",
+     "yaw_rate=wz,"),
     ("kin-heading", KI, "xcx, xcy = ey / nx, -ex / nx", "xcx, xcy = -ey / nx, ex / nx"),
     ("kin-camber-sign", KI, "gamma = math.asin(sin_g)", "gamma = -math.asin(sin_g)"),
     ("kin-arm-y", KI, "centre_to_contact=(dx * xcx + dy * xcy, dx * ycx + dy * ycy, dz))",
@@ -188,7 +192,7 @@ def main() -> int:
         os.symlink(SHARED, os.path.join(base, "shared"))   # the tests read ../shared
     tree = os.path.join(base, "tree")
     _copy_tree(tree)
-    fast = ["tests", *(f"--ignore={t}" for t in ROS_TESTS)]
+    fast = ["tests", *(f"--ignore={t}" for t in ROS_TESTS), *(f"--deselect={t}" for t in SLOW)]
     ok, why = _pytest(tree, fast, a.timeout)
     if not ok:
         print(f"the unmutated fast suite fails in the copy ({why}): fix that first")
@@ -206,6 +210,9 @@ def main() -> int:
         try:
             ok, why = _pytest(tree, fast, a.timeout)
             stage = "fast"
+            if ok:
+                ok, why = _pytest(tree, list(SLOW), a.timeout)
+                stage = "slow"
             if ok and (rel in ROS_AFFECTED or a.with_bag):
                 ok, why = _pytest(tree, list(ROS_TESTS), a.timeout)
                 stage = "ros"

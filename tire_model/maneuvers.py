@@ -11,6 +11,10 @@ Maneuvers (t in s):
   then 2 s at standstill;
 - ``reversing``: free rolling from +2 m/s to -2 m/s over 4 s at alpha 2 deg;
 - ``standstill``: 60 s at zero speed and spin with seeded noise on the velocities.
+
+:func:`frequency_response` (``tire-rig frequency``): the slip-angle sine sweep of report
+section 4.1, Fy / alpha as gain and phase against the first-order lag 1 / (1 + j w tau) with
+tau = sigma_alpha / |V_x|.
 """
 from __future__ import annotations
 
@@ -119,3 +123,70 @@ def run(maneuver: str, params: tire_properties.TireParameters, dt: float = 0.01,
             print(f"tire-rig: {maneuver} {model}: {10 * shown:3d} % "
                   f"({time.monotonic() - started:.1f} s)", file=sys.stderr)
     return out
+
+
+# --- frequency response (report section 4.1) ----------------------------------------------
+FREQ_COLUMNS = ("speed", "fz", "amplitude", "nonlinear", "f", "gain", "phase_deg",
+                "theory_gain", "theory_phase_deg", "sigma_alpha", "c_alpha")
+SWEEP_HZ = (0.5, 0.7, 1.0, 1.5, 2.0, 3.0, 5.0, 7.0, 10.0, 12.0, 15.0, 20.0)
+
+
+def sine_response(params, f: float, speed: float, fz: float, amplitude: float,
+                  nonlinear: bool = False, settle_cycles: int = 1, cycles: int = 2,
+                  steps_per_cycle: int = 200, **tire_options) -> tuple[float, float, float]:
+    """First harmonic of Fy for tan(alpha) = tan(amplitude) sin(2 pi f t) at ``speed`` [m/s]
+    (free rolling, load ``fz`` [N], camber 0): (|Fy_1| [N], phase of -Fy_1 against the input
+    [rad], sigma_alpha [m] at the load). The sine is given as V_y = V_x tan(alpha), so that
+    the model's input tan(alpha) is an exact sine; the tyre settles for ``settle_cycles`` and
+    at least 6 time constants, then Fy is fitted over ``cycles`` whole periods by least
+    squares to c0 + a sin + b cos."""
+    tire = Tire(params, nonlinear=nonlinear, **tire_options)
+    re = mf.effective_rolling_radius(tire.coeffs, fz, 0.0)
+    sigma = tire.sigmas(fz, 0.0)[1]
+    w = 2.0 * math.pi * f
+    dt = min(2e-3, 1.0 / (f * steps_per_cycle))
+    period = 1.0 / f
+    settle = max(settle_cycles * period, 6.0 * sigma / speed)
+    settle = math.ceil(settle / period) * period
+    n_settle, n_fit = int(round(settle / dt)), int(round(cycles * period / dt))
+    amp = math.tan(amplitude)
+    ts, fys = np.empty(n_fit), np.empty(n_fit)
+    for i in range(n_settle + n_fit):
+        t = i * dt
+        cs = ContactState(vx=speed, vy=speed * amp * math.sin(w * t), omega=speed / re,
+                          gamma=0.0, yaw_rate=0.0, fz=fz)
+        o = tire.step(dt if i else 0.0, cs)
+        if i >= n_settle:
+            ts[i - n_settle], fys[i - n_settle] = t, o.fy
+    A = np.column_stack((np.ones(n_fit), np.sin(w * ts), np.cos(w * ts)))
+    _, a, b = np.linalg.lstsq(A, fys, rcond=None)[0]
+    # -Fy_1 = -(a sin + b cos) = g sin(w t + phi)
+    return math.hypot(a, b), math.atan2(-b, -a), sigma
+
+
+def frequency_response(params, speeds=(10.0, 20.0, 30.0), loads=(4000.0, 8000.0),
+                       freqs=SWEEP_HZ, amplitude: float = 0.1 * DEG, nonlinear: bool = False,
+                       **tire_options) -> dict[str, np.ndarray]:
+    """Bode data of Fy / tan(alpha) for every speed, load and frequency (columns
+    FREQ_COLUMNS): ``gain`` is |Fy_1| / (C_alpha tan(amplitude)), with C_alpha the first
+    harmonic of the steady-state tyre (kinematic slips, no lag) at the same amplitude per
+    unit tan(alpha): the cornering stiffness at a small amplitude, the describing function
+    of the saturating curve at a large one. ``phase_deg`` is the lag of -Fy behind the slip
+    angle. The theory is the first-order lag with tau = sigma_alpha / |V_x| (report eq. 14,
+    26-27): gain 1 / sqrt(1 + (w tau)^2), phase -atan(w tau)."""
+    rows = []
+    steady = {k: v for k, v in tire_options.items() if k != "model"}
+    for v in speeds:
+        for fz in loads:
+            c_alpha = sine_response(params, 1.0, v, fz, amplitude, model="steady",
+                                    **steady)[0] / math.tan(amplitude)
+            for f in freqs:
+                g, ph, sigma = sine_response(params, f, v, fz, amplitude, nonlinear,
+                                             **tire_options)
+                wt = 2.0 * math.pi * f * sigma / v
+                rows.append((v, fz, amplitude, float(nonlinear), f,
+                             g / (c_alpha * math.tan(amplitude)), math.degrees(ph),
+                             1.0 / math.sqrt(1.0 + wt * wt), -math.degrees(math.atan(wt)),
+                             sigma, c_alpha))
+    arr = np.array(rows, dtype=float)
+    return {k: arr[:, i] for i, k in enumerate(FREQ_COLUMNS)}

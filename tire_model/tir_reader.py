@@ -87,6 +87,8 @@ def _parse_value(raw: str, path: str, lineno: int, key: str) -> float | str:
 
 def parse_text(text: str, path: str = "<string>") -> TirFile:
     """Parse the text of a ``.tir`` file. Raises :class:`TirError`."""
+    if text.startswith("\ufeff"):                   # a byte-order mark is not content
+        text = text[1:]
     if not text.strip():
         raise TirError(path, "file is empty")
     for lineno, line in enumerate(text.splitlines(), start=1):
@@ -144,6 +146,8 @@ def read_tir(path: str | os.PathLike) -> TirFile:
             data = fh.read()
     except OSError as exc:
         raise TirError(path, f"cannot open: {exc.strerror}") from None
+    if data.startswith(b"\xef\xbb\xbf"):   # UTF-8 byte-order mark (saved by some editors)
+        data = data[3:]
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError:  # old files are often latin-1 (degree signs in comments)
