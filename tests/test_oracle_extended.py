@@ -161,3 +161,22 @@ def test_readme_point_of_the_lfzo_decision(tmp_path):
     pac = tire_properties.load(_with_format(src, str(tmp_path / "pac.tir"), True))
     r = mf.evaluate(mf.Coefficients(pac, use_mode=4), *args)
     assert r.mz == pytest.approx(-203.8028, abs=1e-4) and r.t == pytest.approx(0.034804, abs=1e-6)
+
+
+def test_inflpres_is_the_operating_pressure_not_the_reference():
+    """The MF 6.1 file says it: INFLPRES is the pressure to modify, NOMPRES the reference
+    that is never modified. So a file with INFLPRES = 330 kPa evaluated without a pressure
+    gives MFeval's rows at P = 330 kPa, and with the pressure given, INFLPRES has no effect."""
+    d = load_oracle("MagicFormula61_Parameters_pressure_useMode111.csv.gz")
+    p = tire_properties.load(shared_path("tir", "MagicFormula61_Parameters.tir"))
+    assert p.values["INFLPRES"] == p.values["NOMPRES"] == 260000.0
+    c = mf.Coefficients(p.with_values(INFLPRES=330000.0), use_mode=4)
+    at = d[d["in_P_Pa"] == 330000.0]
+    res = mf.evaluate_array(c, at["in_Fz_N"], at["in_kappa"], at["in_alpha_rad"],
+                            at["in_gamma_rad"], at["in_Vx_mps"], omega=at["in_omega_radps"])
+    given = mf.evaluate_array(c, d["in_Fz_N"], d["in_kappa"], d["in_alpha_rad"],
+                              d["in_gamma_rad"], d["in_Vx_mps"], omega=d["in_omega_radps"],
+                              pressure=d["in_P_Pa"])
+    for ours, theirs in CHANNELS:
+        assert np.abs(getattr(res, ours) - at[theirs]).max() <= TOL, ours
+        assert np.abs(getattr(given, ours) - d[theirs]).max() <= TOL, ours
