@@ -13,8 +13,11 @@ then the tests run there:
    TireGrid on the same code, so a model mistake changes both sides alike, and the golden
    bag is a regression record, not an independent truth (``--with-bag`` counts it anyway).
 
-The mutants were written before the tests of issue 11 step 3 (held out): they are what a
-careful engineer might plausibly get wrong, not tuned to the tests.
+The first 51 mutants were written before the tests of issue 11 step 3, the 14 of "set B"
+after them (both held out: what a careful engineer might plausibly get wrong, not tuned to
+the tests). First run of the 51 (tests of 1e6d612): 48 caught (94.1 %); the three misses
+(INFLPRES for NOMPRES in My, gamma for gamma^2 in My, the sign of the penetration rate)
+got tests afterwards, so they are no longer held out.
 
     .venv/bin/python scripts/mutation_check.py            # all mutants (~15-25 min, 2 cores)
     .venv/bin/python scripts/mutation_check.py -k frames  # a subset by id substring
@@ -143,6 +146,28 @@ MUTANTS = [
      "cdr.encode_wrench_stamped(stamp, self._frame[w], o.force,"),
     ("msg-wheel-frame", MS, "cdr.encode_wrench_stamped(stamp, self._frame[w], fw, mw)",
      "cdr.encode_wrench_stamped(stamp, self._contact[w], fw, mw)"),
+    # --- set B: written after the tests of step 3 (held out from them) ---------------------
+    ("b-mf-dfz-fnomin", MF, "dfz = (Fz - Fz0p) / Fz0p ", "dfz = (Fz - Fz0p) / c.FNOMIN "),
+    ("b-mf-mz-fzmin", MF, "Fz_mz = (u_fz > 0.0) * maximum(Fz, c.FZMIN)", "Fz_mz = Fz"),
+    ("b-mf-shf", MF, "SHf = SHy + SVy / Kyap", "SHf = SHy"),
+    ("b-mf-br-cy", MF, "Br = c.QBZ9 * c.LKY / lmuy + c.QBZ10 * By * Cy",
+     "Br = c.QBZ9 * c.LKY / lmuy + c.QBZ10 * By"),
+    ("b-mf-areq-sign", MF, "ar_eq = atan(sqrt(tan(ar) ** 2 + kk)) * sign(ar)",
+     "ar_eq = atan(sqrt(tan(ar) ** 2 + kk)) * sign(at)"),
+    ("b-mf-ex-pex4", MF, "* (1.0 - c.PEX4 * sign(kx)) * c.LEX, 1.0)",
+     "* (1.0 + c.PEX4 * sign(kx)) * c.LEX, 1.0)"),
+    ("b-mf-mx-lowload", MF, "Mx = c.UNLOADED_RADIUS * Fz_mx * c.LMX * mx",
+     "Mx = c.UNLOADED_RADIUS * Fz * c.LMX * mx"),
+    ("b-tr-kt-sigma", TR, "kt = st.u / sk ", "kt = st.u / sa "),
+    ("b-tr-bg-sigma", TR, "bk, ba, bg = ax / sk, ax / sa, ax / sa_g",
+     "bk, ba, bg = ax / sk, ax / sa, ax / sk"),
+    ("b-tr-widen", TR, "widen = 1.0 / (1.0 - r)", "widen = 1.0 - r"),
+    ("b-kin-rig-omega", KI, "omega = (vx + kappa * abs(vx)) / re\n    r = re",
+     "omega = (vx + kappa * vx) / re\n    r = re"),
+    ("b-rx-ptx3-sign", RX, "math.exp(-c.PTX3 * dfz)", "math.exp(c.PTX3 * dfz)"),
+    ("b-grid-drop-oldest", GR, "del ch.samples[-1], ch.stamps[-1]", "del ch.samples[0], ch.stamps[0]"),
+    ("b-frames-rotate-t", FR, "R[0][1] * v[0] + R[1][1] * v[1] + R[2][1] * v[2],",
+     "R[1][0] * v[0] + R[1][1] * v[1] + R[1][2] * v[2],"),
 ]
 
 

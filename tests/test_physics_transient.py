@@ -402,3 +402,21 @@ def test_grid_is_aligned_to_multiples_of_the_substep(default_params):
     assert grid.advance_to(17_900_000) == 5
     assert grid.model_ns == 17 * MS
     assert grid.wheels["w"].steps == 5
+
+
+def test_vertical_damping_resists_the_compression(default_params):
+    """A wheel centre moving down at 0.1 m/s compresses the tyre: its load is the spring's
+    plus VERTICAL_DAMPING x 0.1 m/s, moving up at 0.1 m/s the spring's minus it (a damper
+    takes energy out in both directions)."""
+    tire = Tire(default_params)
+    p = default_params
+    R = np.eye(3)
+    pen = 0.012
+    loads = {}
+    for vz in (-0.1, 0.1):
+        cs = K.contact_from_wheel((0.0, 0.0, p.UNLOADED_RADIUS - pen), R, (10.0, 0.0, vz),
+                                  (0.0, 10.0 / 0.3, 0.0), p.UNLOADED_RADIUS)
+        loads[vz] = tire.vertical_load(cs)[0]
+    spring = p.VERTICAL_STIFFNESS * pen
+    assert loads[-0.1] == pytest.approx(spring + 0.1 * p.VERTICAL_DAMPING, rel=1e-12)
+    assert loads[0.1] == pytest.approx(spring - 0.1 * p.VERTICAL_DAMPING, rel=1e-12)
