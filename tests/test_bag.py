@@ -44,7 +44,7 @@ def test_golden_bag_regression(replayed, capsys):
     golden bag was made (scripts/make_golden_bag.py); the physics is tested elsewhere."""
     assert bag.main(["compare", GOLDEN, replayed, "--topics", *OUTPUT_TOPICS]) == 0
     out = capsys.readouterr().out
-    assert "800 matched, 0 only in A, 0 only in B" in out
+    assert "801 matched, 0 only in A, 0 only in B" in out
 
 
 def test_golden_bag_detects_a_changed_coefficient(tmp_path, cfg, capsys):
@@ -70,7 +70,7 @@ def test_replay_is_deterministic(tmp_path, cfg, replayed):
     again = str(tmp_path / "again")
     bag_files.replay(GOLDEN, cfg, again, progress=False)
     comp = bag_files.compare(replayed, again, atol=0.0, rtol=0.0)
-    assert not comp.regression() and sum(comp.matched.values()) == 4800
+    assert not comp.regression() and sum(comp.matched.values()) == 4806
 
 
 def test_bags_pass_the_jazzy_format_check(tmp_path, cfg, replayed):
@@ -111,7 +111,7 @@ def test_readme_sequence_gives_no_false_alarm(replayed, capsys):
     out = capsys.readouterr().out
     assert f"compared 6 topics: {', '.join(sorted(OUTPUT_TOPICS))}" in out
     assert f"not compared, only in A: {', '.join(sorted(INPUT_TOPICS))}" in out
-    assert "tire-bag compare: OK, 4800 messages on 6 topics" in out
+    assert "tire-bag compare: OK, 4806 messages on 6 topics" in out
 
 
 def test_compare_names_a_missing_output_topic(tmp_path, cfg, capsys):
@@ -158,7 +158,7 @@ def _wait_for_line(lines, text, timeout, proc):
 
 def test_live_node_recorded_equals_offline_replay(tmp_path, replayed):
     """Play the golden inputs into tire_node on /clock, record its outputs, compare: every
-    one of the 4800 messages, exactly."""
+    one of the 4806 messages, exactly."""
     pytest.importorskip("rclpy")
     from .ros_harness import _domains, ros_env
     env = ros_env(next(_domains) % 200 + 1)
@@ -191,11 +191,11 @@ def test_live_node_recorded_equals_offline_replay(tmp_path, replayed):
     rec_out = "".join(rec_lines)
     assert rec.returncode == 0, rec_out
     assert node.returncode == 0, node_out
-    assert "4800 of 4800 received messages written on 6 topics" in rec_out, rec_out
+    assert "4806 of 4806 received messages written on 6 topics" in rec_out, rec_out
     assert "nothing dropped" in rec_out
     comp = bag_files.compare(replayed, recorded, OUTPUT_TOPICS, atol=0.0, rtol=0.0)
     assert comp.compared == OUTPUT_TOPICS
-    assert all(comp.matched[t] == 800 for t in OUTPUT_TOPICS), comp.matched
+    assert all(comp.matched[t] == 801 for t in OUTPUT_TOPICS), comp.matched
     assert not comp.regression(), {k: (d.max_abs, d.violations) for k, d in comp.fields.items()
                                    if d.violations}
 

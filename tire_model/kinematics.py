@@ -13,6 +13,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .jit import njit
+
 
 @dataclass
 class ContactState:
@@ -39,6 +41,7 @@ class ContactState:
         return self.vx - self.omega * re
 
 
+@njit
 def kinematic_slips(vx: float, vy: float, vsx: float) -> tuple[float, float]:
     """(kappa, alpha) from velocities: report eq. 1 and 2 with |V_x| in the denominator.
 
@@ -51,6 +54,7 @@ def kinematic_slips(vx: float, vy: float, vsx: float) -> tuple[float, float]:
     return -vsx / ax, math.atan(vy / ax)
 
 
+@njit
 def spin_slip_rate_term(vx: float, omega: float, gamma: float, yaw_rate: float,
                         eps_gamma: float = 0.0) -> float:
     """|V_x| * phi: the input of the spin-deflection ODE (report eq. 17-18) [rad/s].
@@ -94,7 +98,8 @@ def contact_from_wheel(position, rotation, velocity, angular_velocity, unloaded_
     rotation_c = ((xcx, ycx, 0.0), (xcy, ycy, 0.0), (0.0, 0.0, 1.0))
     return ContactState(
         vx=vx_w * xcx + vy_w * xcy, vy=vx_w * ycx + vy_w * ycy, omega=omega, gamma=gamma,
-        yaw_rate=wz - omega * sin_g,            # carrier yaw: body rate less the spin part
+        # carrier yaw b from w = a e_y + b z + c x_c (e_y . z = sin_g: not orthogonal)
+        yaw_rate=(wz - omega * sin_g) / (1.0 - sin_g * sin_g),
         penetration=unloaded_radius - reach, penetration_rate=-vz_w / uz,
         rotation=rotation_c,
         centre_to_contact=(dx * xcx + dy * xcy, dx * ycx + dy * ycy, dz))
