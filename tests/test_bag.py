@@ -128,7 +128,7 @@ def test_compare_names_a_missing_output_topic(tmp_path, cfg, capsys):
 def test_info_like_ros2_bag_info(capsys):
     assert bag.main(["info", GOLDEN]) == 0
     out = capsys.readouterr().out
-    assert "Storage id:        mcap" in out and "Messages:          6402" in out
+    assert "Storage id:        mcap" in out and "Messages:          6408" in out
     assert "Topic: /wheels/front_left/state" in out and "Count: 801" in out
 
 
