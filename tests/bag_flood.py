@@ -16,6 +16,8 @@ def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("stamps")
     ap.add_argument("--topics", type=int, default=4)
+    ap.add_argument("--wheels", help="comma-separated wheel names (topic wheels/<w>/state, "
+                    "child_frame_id <w>) instead of w0, w1, ...")
     ap.add_argument("--rate", type=float, default=400.0)
     ap.add_argument("--duration", type=float, default=10.0)
     ap.add_argument("--reliable", action="store_true")
@@ -33,8 +35,8 @@ def main() -> int:
     node = rclpy.create_node("bag_flood")
     qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE if args.reliable
                      else ReliabilityPolicy.BEST_EFFORT)
-    pubs = [node.create_publisher(Odometry, f"/wheels/w{i}/state", qos)
-            for i in range(args.topics)]
+    names = args.wheels.split(",") if args.wheels else [f"w{i}" for i in range(args.topics)]
+    pubs = [node.create_publisher(Odometry, f"/wheels/{w}/state", qos) for w in names]
     deadline = time.monotonic() + 30
     while not stop and time.monotonic() < deadline and \
             min(p.get_subscription_count() for p in pubs) < args.wait_subscribers:
@@ -51,7 +53,7 @@ def main() -> int:
             time.sleep(wait)
         for i, p in enumerate(pubs):
             stamp = time.time_ns()
-            p.publish(cdr.encode_odometry(stamp, "odom", f"w{i}", pos, quat, lin, ang))
+            p.publish(cdr.encode_odometry(stamp, "odom", names[i], pos, quat, lin, ang))
             stamps.append(stamp)
         k += 1
     with open(args.stamps, "w") as fh:
