@@ -56,12 +56,17 @@ def main():
            rng.uniform(-0.05, 0.05, n), rng.uniform(5, 40, n)]
     scalar_args = [tuple(float(x[i]) for x in pts) for i in range(2000)]
 
+    t0 = time.perf_counter()
+    mf.evaluate(c, *scalar_args[0])                         # compile, or load the cache
+    first_s = time.perf_counter() - t0
     ours_us = median_us(lambda *a: mf.evaluate(c, *a), scalar_args)
-    raw_us = median_us(lambda *a: mf._evaluate_scalar(c, *a, None, True), scalar_args)
+    nan, arr = float("nan"), c.array
+    raw_us = median_us(lambda *a: mf.mf_evaluate(arr, *a, nan, 1.0, 1.0, nan, nan, nan),
+                       scalar_args)
     cr_one = commonroad_eval()
     cr_us = median_us(cr_one, scalar_args)
 
-    mf.evaluate_array(c, *(x[:100_000] for x in pts))      # warm the thread pool
+    mf.evaluate_array(c, *(x[:100_000] for x in pts))      # compile, start the threads
     vec = []
     for _ in range(5):
         t0 = time.perf_counter()
@@ -70,16 +75,19 @@ def main():
     ours_vec = statistics.median(vec)
     cr_vec = 1e6 / cr_us   # CommonRoad has no array path: a Python loop is all it offers
 
+    print(f"first evaluate (compile or load from the cache): {first_s:.2f} s")
     print(f"scalar full combined evaluation (Fx, Fy, Mz, Mx, My): {ours_us:.2f} us median "
-          f"(the generic, not specialised, function: {raw_us:.2f} us)")
+          f"(the compiled function called directly, no MFResult: {raw_us:.2f} us)")
     print(f"commonroad-vehicle-models combined Fx, Fy (no moments): {cr_us:.2f} us median")
     print(f"  ratio ours / commonroad per point: {ours_us / cr_us:.2f}")
+    import numba
     print(f"vectorized over {n} points: {ours_vec / 1e6:.2f} M evaluations/s "
-          f"({mf._WORKERS} threads, chunks of {mf._CHUNK})")
+          f"({numba.get_num_threads()} threads)")
     print(f"  commonroad (scalar loop): {cr_vec / 1e6:.3f} M evaluations/s; "
           f"ratio ours / commonroad: {ours_vec / cr_vec:.1f}")
-    print(f"targets (issue 2): scalar <= 10 us: {'met' if ours_us <= 10 else 'MISSED'}; "
-          f"vectorized >= 5 M/s: {'met' if ours_vec >= 5e6 else 'MISSED'}")
+    print(f"targets (issue 14): scalar <= 1.5 us and faster than commonroad: "
+          f"{'met' if ours_us <= 1.5 and ours_us < cr_us else 'MISSED'}; "
+          f"vectorized >= 10 M/s: {'met' if ours_vec >= 10e6 else 'MISSED'}")
 
 
 if __name__ == "__main__":

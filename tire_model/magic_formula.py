@@ -133,8 +133,9 @@ def rolling_radius(c, fz, omega, dpi):
 def mf_evaluate(c, fz, kappa, alpha, gamma, vx, omega, limits, reduce_slips, pressure, phit,
                 phi):
     """The Magic Formula: :func:`evaluate`'s equations on the coefficient array ``c``;
-    ``omega``, ``pressure``, ``phit``, ``phi`` NaN when not given. Returns MFResult's fields
-    (all floats: the flags too)."""
+    ``omega``, ``pressure``, ``phit``, ``phi`` NaN when not given; ``limits`` and
+    ``reduce_slips`` are 1.0 or 0.0 (floats: numba would compile a copy for each literal
+    True / False). Returns MFResult's fields (all floats: the flags too)."""
     s = c[SIDE]
     alpha = s * alpha                                       # mirrored tyre: y -> -y
     gamma = s * gamma
@@ -475,8 +476,8 @@ def evaluate(c: Coefficients, fz: float, kappa: float, alpha: float, gamma: floa
     off because its deflection states already handle standstill).
     """
     r = mf_evaluate(c.array, float(fz), float(kappa), float(alpha), float(gamma), float(vx),
-                    _opt(omega), bool(limits), bool(reduce_slips), _opt(pressure), _opt(phit),
-                    _opt(phi))
+                    _opt(omega), float(bool(limits)), float(bool(reduce_slips)), _opt(pressure),
+                    _opt(phit), _opt(phi))
     return MFResult(*r[:16], int(r[16]))
 
 
@@ -485,7 +486,7 @@ def _evaluate_points(c, fz, kappa, alpha, gamma, vx, omega, pressure, phit, limi
     """mf_evaluate at every point i (inputs of one length n), into out[:, i]."""
     for i in prange(fz.size):
         r = mf_evaluate(c, fz[i], kappa[i], alpha[i], gamma[i], vx[i], omega[i], limits,
-                        True, pressure[i], phit[i], NAN)
+                        1.0, pressure[i], phit[i], NAN)
         for j in range(len(r)):
             out[j, i] = r[j]
 
@@ -502,7 +503,7 @@ def evaluate_array(c: Coefficients, fz, kappa, alpha, gamma, vx, omega=None,
     shape = np.broadcast_shapes(*(a.shape for a in ins + opt))
     flat = [np.ascontiguousarray(np.broadcast_to(a, shape)).reshape(-1) for a in ins + opt]
     out = np.empty((N_RESULT, flat[0].size))
-    _evaluate_points(c.array, *flat, bool(limits), out)
+    _evaluate_points(c.array, *flat, float(bool(limits)), out)
     res = [o.reshape(shape) for o in out]
     res[-1] = res[-1].astype(np.int64)
     return MFResult(*res)

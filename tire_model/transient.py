@@ -188,8 +188,8 @@ def _phi(z):
     """(exp(-z), phi1, phi2) with phi1 = (1 - e^-z) / z, phi2 = (z - 1 + e^-z) / z^2."""
     if z < 1e-4:   # series: the closed forms lose all digits as z -> 0
         return exp(-z), 1.0 - z / 2.0 + z * z / 6.0, 0.5 - z / 6.0 + z * z / 24.0
-    e = exp(-z)
-    return e, -expm1(-z) / z, (z + expm1(-z)) / (z * z)
+    m = expm1(-z)
+    return exp(-z), -m / z, (z + m) / (z * z)
 
 
 @njit
@@ -246,11 +246,15 @@ def _nonlinear_sigma_alpha(cp, g, fz, alpha_t, gamma, vx, sigma0):
     local slope of the pure-slip Fy (coefficients ``cp``, USE_MODE 3) over the cornering
     stiffness (floor 5 %)."""
     h = 1e-5
-    p = g[G_PRESSURE]
-    f1 = mf.mf_evaluate(cp, fz, 0.0, alpha_t + h, gamma, vx, NAN, True, False, p, NAN, NAN)
-    f0 = mf.mf_evaluate(cp, fz, 0.0, alpha_t - h, gamma, vx, NAN, True, False, p, NAN, NAN)
-    slope = (f1[1] - f0[1]) / (math.tan(alpha_t + h) - math.tan(alpha_t - h))
-    kya0 = f0[10]
+    fy1 = fy0 = kya0 = 0.0
+    for j in range(2):   # one call site of the Magic Formula: it is compiled in once
+        a = alpha_t + h if j == 0 else alpha_t - h
+        r = mf.mf_evaluate(cp, fz, 0.0, a, gamma, vx, NAN, 1.0, 0.0, g[G_PRESSURE], NAN, NAN)
+        if j == 0:
+            fy1 = r[1]
+        else:
+            fy0, kya0 = r[1], r[10]
+    slope = (fy1 - fy0) / (math.tan(alpha_t + h) - math.tan(alpha_t - h))
     return sigma0 * max(0.05, min(1.0, abs(slope / kya0))) if kya0 else sigma0
 
 
@@ -276,8 +280,6 @@ def step_wheel(c, cp, g, st, inp, dt, out):
             vcp = max(math.hypot(vx, vy), c[VXLOW])
             pt = spin_slip_rate_term(vx, omega, gamma_c, inp[I_YAW_RATE],
                                      _eps_gamma(c, fz)) / vcp
-        res = mf.mf_evaluate(c, fz, kappa, alpha, gamma_c, vx, omega, True, True, pressure,
-                             NAN, pt if c[TURN_SLIP] else NAN)
         kt, at, gt = kappa, alpha, gamma_c
         st[S_TIME] += dt
     else:
@@ -326,8 +328,11 @@ def step_wheel(c, cp, g, st, inp, dt, out):
             tan_at = _damped(tan_at, d_low * vy / kya if kya > 0 else 0.0)
             flags |= LOW_SPEED_DAMPING
         at = atan(tan_at)
-        res = mf.mf_evaluate(c, fz, kt, at, gt, vx, omega, True, False, pressure, NAN,
-                             pt if c[TURN_SLIP] else NAN)
+    # one call site of the Magic Formula (it is compiled into this function once); the
+    # steady model fades the kinematic slips below VXLOW, the transient one does not
+    res = mf.mf_evaluate(c, fz, kt, at, gt, vx, omega, 1.0, g[G_STEADY], pressure, NAN,
+                         pt if c[TURN_SLIP] else NAN)
+    if not g[G_STEADY]:
         if res[9] > 0.0 and fz > 0.0:                        # K_xk, mu_x Fz / K_xk
             st[S_KAPPA_SLIDE] = res[11] * res[5] / res[9]
         if res[10] != 0.0 and fz > 0.0:                      # K_ya, mu_y Fz / |K_ya|
