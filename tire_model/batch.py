@@ -20,16 +20,18 @@ import numpy as np
 
 from . import jit
 from .jit import njit
-from .transient import (N_INPUT, N_OUTPUT, N_STATE, O_FX, O_MCZ, S_ALPHA_SLIDE, S_KAPPA_SLIDE,
-                        S_SIGMA_ALPHA, Tire, initial_state, input_row, step_wheel)
+from .transient import (N_INPUT, N_OUTPUT, N_STATE, O_ALPHA_T, O_FX, O_FY, O_FZ, O_GAMMA_T,
+                        O_KAPPA_T, O_MCX, O_MCY, O_MCZ, O_MX, O_MY, O_MZ, O_PHI_T,
+                        S_ALPHA_SLIDE, S_KAPPA_SLIDE, S_SIGMA_ALPHA, Tire, initial_state,
+                        input_row, step_wheel)
 
 
 @njit
-def _finite(row):
-    for x in row:
-        if not math.isfinite(x):
-            return False
-    return True
+def _finite(o):
+    """Every published number of an output row is finite (NaN and inf compare False)."""
+    total = (o[O_FX] + o[O_FY] + o[O_FZ] + o[O_MX] + o[O_MY] + o[O_MZ] + o[O_KAPPA_T]
+             + o[O_ALPHA_T] + o[O_GAMMA_T] + o[O_PHI_T] + (o[O_MCX] + o[O_MCY] + o[O_MCZ]))
+    return -math.inf < total < math.inf
 
 
 @njit
@@ -41,27 +43,32 @@ def _fresh(st):
 
 
 @njit
-def advance(coeffs, pure, settings, state, inputs, active, dt, out, stepped, resets):
+def advance(coeffs, pure, settings, state, inputs, active, dt, out, stepped, resets, fresh):
     """Advance N wheels over S substeps of ``dt`` [s].
 
     ``coeffs``, ``pure`` (N, n_coefficients); ``settings`` (N, N_SETTINGS); ``state``
     (N, N_STATE), updated; ``inputs`` (S, N, N_INPUT); ``active`` (S, N) bool: the wheel
     has an input in that substep. ``out`` (N, N_OUTPUT) gets each wheel's output of the
     last substep it ran; ``stepped`` (N,) int counts the steps, ``resets`` (N,) the
-    non-finite states that were reset (their output row is then NaN).
+    non-finite states that were reset (their output row is then NaN). ``fresh`` (N,) bool:
+    the wheel's next step is its first, of length zero (the first input is served as is);
+    cleared by a step, set by a reset.
     """
     n_sub, n = active.shape
     for k in range(n_sub):
         for i in range(n):
             if not active[k, i]:
                 continue
-            step_wheel(coeffs[i], pure[i], settings[i], state[i], inputs[k, i], dt, out[i])
-            if _finite(out[i, O_FX:O_MCZ + 1]) and _finite(state[i]):
+            h = 0.0 if fresh[i] else dt
+            step_wheel(coeffs[i], pure[i], settings[i], state[i], inputs[k, i], h, out[i])
+            if _finite(out[i]):
                 stepped[i] += 1
+                fresh[i] = False
             else:            # a state that left the reals can't be stepped on
                 _fresh(state[i])
                 out[i, :] = math.nan
                 resets[i] += 1
+                fresh[i] = True
 
 
 class TireBatch:
@@ -82,6 +89,7 @@ class TireBatch:
         self.out = np.full((n, N_OUTPUT), math.nan)
         self.stepped = np.zeros(n, dtype=np.int64)
         self.resets = np.zeros(n, dtype=np.int64)
+        self.fresh = np.zeros(n, dtype=np.bool_)
 
     def reset(self, i: int | None = None) -> None:
         for j in (range(len(self.tires)) if i is None else (i,)):
@@ -89,7 +97,7 @@ class TireBatch:
 
     def advance(self, inputs: np.ndarray, active: np.ndarray, dt: float) -> None:
         advance(self.coeffs, self.pure, self.settings, self.state, inputs, active, float(dt),
-                self.out, self.stepped, self.resets)
+                self.out, self.stepped, self.resets, self.fresh)
 
 
 def warm_up() -> float:

@@ -42,9 +42,12 @@ import bisect
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from . import frames
 from .kinematics import ContactState, contact_from_wheel
-from .transient import Tire, TireOutput
+from .batch import TireBatch
+from .transient import N_INPUT, O_FX, Tire, TireOutput, input_row
 
 
 # The values of the node's wheels/<w>/slip array, in order (also its layout label).
@@ -108,13 +111,18 @@ class TireGrid:
         self._warm_up()
 
     def _warm_up(self) -> None:
-        """Step every tyre once and reset it: the Magic Formula specialises itself to the
-        tyre on its first call (0.1-0.3 s), which must not fall on the first served step."""
-        for ch in self.wheels.values():
+        """Stack the tyres into the batched core (tire_model.batch) and step them once with
+        it, then reset: the compiled code is compiled or loaded from the cache now, not on
+        the first served step."""
+        self._chans = list(self.wheels.values())
+        self._batch = TireBatch([ch.tire for ch in self._chans])
+        self._inputs = np.zeros((1, len(self._chans), N_INPUT))
+        for i, ch in enumerate(self._chans):
             p = ch.tire.params
-            ch.tire.step(0.0, ContactState(vx=10.0, vy=0.0, omega=10.0 / p.UNLOADED_RADIUS,
-                                           gamma=0.0, yaw_rate=0.0, fz=p.FNOMIN))
-            ch.tire.reset()
+            input_row(ContactState(vx=10.0, vy=0.0, omega=10.0 / p.UNLOADED_RADIUS,
+                                   gamma=0.0, yaw_rate=0.0, fz=p.FNOMIN), self._inputs[0, i])
+        self._batch.advance(self._inputs, np.ones((1, len(self._chans)), dtype=np.bool_), 0.0)
+        self._batch.reset()
 
     # --- inputs --------------------------------------------------------------------------
     def add_sample(self, wheel: str, sample: WheelSample) -> None:
@@ -218,24 +226,44 @@ class TireGrid:
         return self._run((now_ns - self.model_ns) // self.substep_ns)
 
     def _run(self, n: int) -> int:
-        """Run the next ``n`` substeps from the model time."""
-        dt = self.substep_s
+        """Run the next ``n`` substeps from the model time: the inputs each wheel's substeps
+        use are gathered here, then one compiled call (tire_model.batch) steps all."""
+        if n <= 0:
+            self.model_ns += max(n, 0) * self.substep_ns
+            return n
+        chans, b = self._chans, self._batch
+        if self._inputs.shape[0] < n:
+            self._inputs = np.zeros((n, len(chans), N_INPUT))
+        inputs = self._inputs[:n]
+        active = np.zeros((n, len(chans)), dtype=np.bool_)
+        last: list[WheelSample | None] = [None] * len(chans)
         for k in range(1, n + 1):
             t_k = self.model_ns + k * self.substep_ns
-            for ch in self.wheels.values():
+            for i, ch in enumerate(chans):
                 sample = self._select(ch, t_k)
                 if sample is None:
                     continue
-                out = ch.tire.step(0.0 if ch.fresh else dt, sample.contact)
-                if not _finite(out):
-                    ch.tire.reset()      # a state that left the reals can't be stepped on
-                    ch.output, ch.sample, ch.fresh = None, None, True
-                    ch.model_resets += 1
-                    continue
-                ch.output = out
-                ch.sample = sample
-                ch.steps += 1
-                ch.fresh = False
+                if sample is not last[i]:
+                    input_row(sample.contact, inputs[k - 1, i])
+                else:
+                    inputs[k - 1, i] = inputs[k - 2, i]
+                active[k - 1, i] = True
+                last[i] = sample
+        for i, ch in enumerate(chans):
+            b.fresh[i] = ch.fresh
+        steps, resets = b.stepped.copy(), b.resets.copy()
+        b.advance(inputs, active, self.substep_s)
+        for i, ch in enumerate(chans):
+            if last[i] is None:
+                continue
+            ch.steps += int(b.stepped[i] - steps[i])
+            ch.model_resets += int(b.resets[i] - resets[i])
+            ch.fresh = bool(b.fresh[i])
+            if math.isnan(b.out[i, O_FX]):   # its last step left the reals: reset, no output
+                ch.output, ch.sample = None, None
+            else:
+                ch.output = TireOutput.from_row(b.out[i], last[i].contact.rotation)
+                ch.sample = last[i]
         self.model_ns += n * self.substep_ns
         return n
 
@@ -299,13 +327,6 @@ class TireGrid:
         ch = self.wheels[wheel]
         i = bisect.bisect_right(ch.stamps, now_ns) - 1
         return i < 0 or now_ns - ch.stamps[i] > self.timeout_ns
-
-
-def _finite(o: TireOutput) -> bool:
-    """Every published number of an output is finite (NaN and inf compare False)."""
-    total = (o.fx + o.fy + o.fz + o.mx + o.my + o.mz + o.kappa_t + o.alpha_t + o.gamma_t
-             + o.phi_t + sum(o.moment_centre))
-    return -math.inf < total < math.inf
 
 
 class InputRejected(ValueError):
