@@ -81,9 +81,12 @@ def test_installed_tire_node_serves_a_wrench(tmp_path):
         pub = ros.node.create_publisher(Odometry, "wheels/front_left/state", qos)
         got = []
         ros.node.create_subscription(WrenchStamped, "wheels/front_left/wrench", got.append, qos)
+        # The install is a copy of the sources with its own numba cache: its first start
+        # compiles the model (measured 97 s on the loaded 2-core machine, 4 s cached), so
+        # the deadline covers a compile, not only discovery.
         ros.spin_until(lambda: pub.get_subscription_count() > 0
                        and ros.node.count_publishers("wheels/front_left/wrench") > 0,
-                       30, "discovery of the installed tire_node")
+                       300, "the installed tire_node (first start compiles the model)")
         alpha = math.radians(4.0)
         t0 = time.monotonic()
 
