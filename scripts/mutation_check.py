@@ -24,10 +24,13 @@ got tests afterwards, so they are no longer held out.
     .venv/bin/python scripts/mutation_check.py --list     # print the mutants
 
 Prints one line per mutant (caught / MISSED / n/a, which test caught it) and the caught rate.
+The mutants run with NUMBA_DISABLE_JIT=1 (tire_model/jit.py: the very same source as plain
+Python), so that no mutant waits for a compile; ``--jit`` compiles each one instead.
 """
 from __future__ import annotations
 
 import argparse
+import glob
 import os
 import shutil
 import subprocess
@@ -41,7 +44,12 @@ MF, TR, KI, FR, RX, GR, MS = ("tire_model/magic_formula.py", "tire_model/transie
                               "tire_model/kinematics.py", "tire_model/frames.py",
                               "tire_model/relaxation.py", "tire_model/tire_grid.py",
                               "tire_model/ros/messages.py")
+CO = "tire_model/coefficients.py"
 ROS_TESTS = ("tests/test_node.py", "tests/test_bag.py")
+JIT = False   # --jit: compile every mutant (minutes each); default: the same source as Python
+# the test files in the order they run: quick, independent-truth files first (the rest after)
+FIRST = ("tests/test_oracle_extended.py", "tests/test_reversing.py",
+         "tests/test_physics_transient.py", "tests/test_hand_calcs.py", "tests/test_oracle.py")
 ROS_AFFECTED = (GR, MS)   # files whose mistakes the offline comparison cannot see
 SLOW = ("tests/test_transient.py::test_report_maneuvers_converge_in_dt",
         "tests/test_transient.py::test_standstill_with_noise_stays_bounded")
@@ -49,42 +57,41 @@ SLOW = ("tests/test_transient.py::test_report_maneuvers_converge_in_dt",
 # (id, file, original text (must occur exactly once), mistaken text)
 MUTANTS = [
     # --- model: scaling factors -------------------------------------------------------
-    ("mf-trail-lfzo", MF, "self.TRAIL_LFZO = self.LFZO if mf_tyre else 1.0",
-     "self.TRAIL_LFZO = 1.0"),
-    ("mf-arm-fz0", MF, "self.S_FZ0 = self.FNOMIN if mf_tyre else self.FZ0P",
-     "self.S_FZ0 = self.FZ0P"),
-    ("mf-fz0p", MF, "self.FZ0P = self.FNOMIN * self.LFZO", "self.FZ0P = self.FNOMIN"),
-    ("mf-arm-ls", MF, "+ (c.SSZ3 + c.SSZ4 * dfz) * gz) * c.LS)",
-     "+ (c.SSZ3 + c.SSZ4 * dfz) * gz))"),
-    ("mf-lxal", MF, "* c.LXAL\n", "\n"),
-    ("mf-lvyka", MF, "* c.LVYKA * smooth", "* smooth"),
-    ("mf-lvmx", MF, "c.QSX1 * c.LVMX", "c.QSX1"),
-    ("mf-lres", MF, "* ((c.QDZ6 + c.QDZ7 * dfz) * c.LRES", "* ((c.QDZ6 + c.QDZ7 * dfz)"),
-    ("mf-bt-lmuy", MF, "* (1.0 + c.QBZ4 * gz + c.QBZ5 * fabs(gz)) * c.LKY / lmuy)",
-     "* (1.0 + c.QBZ4 * gz + c.QBZ5 * fabs(gz)) * c.LKY * lmuy)"),
+    ("mf-trail-lfzo", CO, '"TRAIL_LFZO": v["LFZO"] if mf_tyre else 1.0,',
+     '"TRAIL_LFZO": 1.0,'),
+    ("mf-arm-fz0", CO, '"S_FZ0": v["FNOMIN"] if mf_tyre else fz0p,', '"S_FZ0": fz0p,'),
+    ("mf-fz0p", CO, 'fz0p = v["FNOMIN"] * v["LFZO"]', 'fz0p = v["FNOMIN"]'),
+    ("mf-arm-ls", MF, "+ (c[SSZ3] + c[SSZ4] * dfz) * gz) * c[LS])",
+     "+ (c[SSZ3] + c[SSZ4] * dfz) * gz))"),
+    ("mf-lxal", MF, "* c[LXAL]\n", "\n"),
+    ("mf-lvyka", MF, "* c[LVYKA] * smooth", "* smooth"),
+    ("mf-lvmx", MF, "c[QSX1] * c[LVMX]", "c[QSX1]"),
+    ("mf-lres", MF, "* ((c[QDZ6] + c[QDZ7] * dfz) * c[LRES]", "* ((c[QDZ6] + c[QDZ7] * dfz)"),
+    ("mf-bt-lmuy", MF, "* (1.0 + c[QBZ4] * gz + c[QBZ5] * abs(gz)) * c[LKY] / lmuy)",
+     "* (1.0 + c[QBZ4] * gz + c[QBZ5] * abs(gz)) * c[LKY] * lmuy)"),
     # --- model: pressure ----------------------------------------------------------------
-    ("mf-kya-ppy1", MF, "c.PKY1 * c.FZ0P * (1.0 + c.PPY1 * dpi)",
-     "c.PKY1 * c.FZ0P * (1.0 - c.PPY1 * dpi)"),
-    ("mf-kya-ppy2", MF, "* (1.0 + c.PPY2 * dpi)))) * c.LKY",
-     "* (1.0 + c.PPY1 * dpi)))) * c.LKY"),
-    ("mf-my-qsy8", MF, "(press / c.NOMPRES) ** c.QSY8", "(press / c.INFLPRES) ** c.QSY8"),
-    ("mf-my-camber", MF, "(c.QSY5 + c.QSY6 * fzr) * gamma * gamma",
-     "(c.QSY5 + c.QSY6 * fzr) * gamma"),
+    ("mf-kya-ppy1", MF, "c[PKY1] * c[FZ0P] * (1.0 + c[PPY1] * dpi)",
+     "c[PKY1] * c[FZ0P] * (1.0 - c[PPY1] * dpi)"),
+    ("mf-kya-ppy2", MF, "* (1.0 + c[PPY2] * dpi)))) * c[LKY]",
+     "* (1.0 + c[PPY1] * dpi)))) * c[LKY]"),
+    ("mf-my-qsy8", MF, "(press / c[NOMPRES]) ** c[QSY8]", "(press / c[INFLPRES]) ** c[QSY8]"),
+    ("mf-my-camber", MF, "(c[QSY5] + c[QSY6] * fzr) * gamma * gamma",
+     "(c[QSY5] + c[QSY6] * fzr) * gamma"),
     # --- model: low speed ---------------------------------------------------------------
     ("mf-lowspeed-alpha", MF,
-     "alpha = alpha * minimum((1.0 + fabs(tan(alpha))) * ax * c.INV_VXLOW, 1.0)",
-     "alpha = alpha * minimum(ax * c.INV_VXLOW, 1.0)"),
+     "alpha = alpha * min((1.0 + abs(tan(alpha))) * ax * c[INV_VXLOW], 1.0)",
+     "alpha = alpha * min(ax * c[INV_VXLOW], 1.0)"),
     ("mf-lowspeed-kappa", MF, "kappa = kappa * lin", "kappa = kappa * smooth"),
     ("mf-lowspeed-smooth", MF, "smooth = 0.5 * (1.0 - cos(PI * lin))", "smooth = lin"),
-    ("mf-my-ramp-dir", MF, "ramp = clip(v_roll * c.INV_VXLOW, -1.0, 1.0)",
-     "ramp = clip(fabs(v_roll) * c.INV_VXLOW, -1.0, 1.0)"),
+    ("mf-my-ramp-dir", MF, "ramp = clip(v_roll * c[INV_VXLOW], -1.0, 1.0)",
+     "ramp = clip(abs(v_roll) * c[INV_VXLOW], -1.0, 1.0)"),
     # --- model: reversing ---------------------------------------------------------------
-    ("mf-shx-dirn", MF, "SHx = (c.PHX1 + c.PHX2 * dfz) * c.LHX * smooth * dirn",
-     "SHx = (c.PHX1 + c.PHX2 * dfz) * c.LHX * smooth"),
-    ("mf-svx-dirn", MF, "* c.LVX * lmux * smooth * dirn", "* c.LVX * lmux * smooth"),
+    ("mf-shx-dirn", MF, "SHx = (c[PHX1] + c[PHX2] * dfz) * c[LHX] * smooth * dirn",
+     "SHx = (c[PHX1] + c[PHX2] * dfz) * c[LHX] * smooth"),
+    ("mf-svx-dirn", MF, "* c[LVX] * lmux * smooth * dirn", "* c[LVX] * lmux * smooth"),
     ("mf-shy-all-dirn", MF,
-     "SHy = ((c.PHY1 + c.PHY2 * dfz) * c.LHY * dirn + c.PHY3 * gy) * smooth",
-     "SHy = ((c.PHY1 + c.PHY2 * dfz) * c.LHY + c.PHY3 * gy) * smooth * dirn"),
+     "SHy = ((c[PHY1] + c[PHY2] * dfz) * c[LHY] * dirn + c[PHY3] * gy) * smooth",
+     "SHy = ((c[PHY1] + c[PHY2] * dfz) * c[LHY] + c[PHY3] * gy) * smooth * dirn"),
     ("mf6-svy-dirn", MF, "SVy = (svy + SVyg) * smooth  ", "SVy = (svy + SVyg) * smooth * dirn"),
     # --- kinematics -----------------------------------------------------------------------
     ("kin-kappa-vx", KI, "return -vsx / ax, math.atan(vy / ax)",
@@ -112,26 +119,27 @@ MUTANTS = [
      "moment = frames.rotate_t(Rw, frames.rotate(output.rotation, output.moment_centre))",
      "moment = frames.rotate_t(Rw, frames.rotate(output.rotation, output.moment))"),
     # --- transient ------------------------------------------------------------------------
-    ("tr-damp-size", TR, "d_low = 0.5 * K_VLOW * (1.0 + math.cos(math.pi * r))",
-     "d_low = K_VLOW * (1.0 + math.cos(math.pi * r))"),
-    ("tr-damp-dir-y", TR, "tan_at = _damped(tan_at, d_low * cs.vy / kya if kya > 0 else 0.0)",
-     "tan_at = _damped(tan_at, -d_low * cs.vy / kya if kya > 0 else 0.0)"),
+    ("tr-damp-size", TR, "d_low = 0.5 * g[G_K_VLOW] * (1.0 + cos(math.pi * r))",
+     "d_low = g[G_K_VLOW] * (1.0 + cos(math.pi * r))"),
+    ("tr-damp-dir-y", TR, "tan_at = _damped(tan_at, d_low * vy / kya if kya > 0 else 0.0)",
+     "tan_at = _damped(tan_at, -d_low * vy / kya if kya > 0 else 0.0)"),
     ("tr-damp-dir-x", TR, "kt = _damped(kt, -d_low * vsx / kxk if kxk > 0 else 0.0)",
      "kt = _damped(kt, d_low * vsx / kxk if kxk > 0 else 0.0)"),
-    ("tr-nl-rescale", TR, "st.v_alpha *= sa / st.sigma_alpha",
-     "st.v_alpha *= st.sigma_alpha / sa"),
-    ("tr-nl-ratio", TR, "return sigma0 * max(0.05, min(1.0, abs(slope / f0.kya))) if f0.kya else sigma0",
-     "return sigma0 * max(0.05, min(1.0, abs(f0.kya / slope))) if f0.kya else sigma0"),
-    ("tr-sigma-camber", TR, "sk, sa_g = self.sigmas(fz, gamma_c)",
-     "sk, sa_g = self.sigmas(fz, 0.0)"),
-    ("tr-camber-input", TR, "a1 = (-vsx, cs.vy, ax * gamma_c,", "a1 = (-vsx, cs.vy, vx * gamma_c,"),
-    ("tr-mcz", TR, "mcz = mz + r_pc[0] * fy - r_pc[1] * fx", "mcz = mz - r_pc[0] * fy + r_pc[1] * fx"),
-    ("tr-mcx", TR, "mcx = mx + r_pc[1] * fz - r_pc[2] * fy", "mcx = mx + r_pc[1] * fz + r_pc[2] * fy"),
-    ("tr-input-ramp", TR, "a0 = a1 if st.a_prev is None else st.a_prev", "a0 = a1"),
-    ("rx-camber-sign", RX, "* (1.0 - c.PKY3 * abs(gamma * c.LGAY)) * c.UNLOADED_RADIUS",
-     "* (1.0 + c.PKY3 * abs(gamma * c.LGAY)) * c.UNLOADED_RADIUS"),
-    ("rx-pacejka-camber", RX, "return abs(cornering_stiffness(c, fz, gamma * c.LGAY, dpi)) / c_fy",
-     "return abs(cornering_stiffness(c, fz, 0.0, dpi)) / c_fy"),
+    ("tr-nl-rescale", TR, "st[S_V_ALPHA] *= sa / st[S_SIGMA_ALPHA]",
+     "st[S_V_ALPHA] *= st[S_SIGMA_ALPHA] / sa"),
+    ("tr-nl-ratio", TR, "abs(slope / kya0))) if kya0 else sigma0",
+     "abs(kya0 / slope))) if kya0 else sigma0"),
+    ("tr-sigma-camber", TR, "sk, sa_g = relaxation.sigmas(c, fz, gamma_c, g[G_FORM]",
+     "sk, sa_g = relaxation.sigmas(c, fz, 0.0, g[G_FORM]"),
+    ("tr-camber-input", TR, "a1_0, a1_1, a1_2 = -vsx, vy, ax * gamma_c",
+     "a1_0, a1_1, a1_2 = -vsx, vy, vx * gamma_c"),
+    ("tr-mcz", TR, "out[O_MCZ] = mz + rx * fy - ry * fx", "out[O_MCZ] = mz - rx * fy + ry * fx"),
+    ("tr-mcx", TR, "out[O_MCX] = mx + ry * fz - rz * fy", "out[O_MCX] = mx + ry * fz + rz * fy"),
+    ("tr-input-ramp", TR, "if st[S_HAS_PREV] and not g[G_ZOH]:", "if st[S_HAS_PREV] and g[G_ZOH]:"),
+    ("rx-camber-sign", RX, "* (1.0 - c[PKY3] * abs(gamma * c[LGAY])) * c[UNLOADED_RADIUS]",
+     "* (1.0 + c[PKY3] * abs(gamma * c[LGAY])) * c[UNLOADED_RADIUS]"),
+    ("rx-pacejka-camber", RX, "return abs(kya(c, fz, gamma * c[LGAY], dpi)) / c_fy",
+     "return abs(kya(c, fz, 0.0, dpi)) / c_fy"),
     # --- scheduling -----------------------------------------------------------------------
     ("grid-substep-ceil", GR, "k = -(-stamp // self.substep_ns)", "k = stamp // self.substep_ns"),
     ("grid-select-left", GR, "i = bisect.bisect_right(ch.stamps, t_ns) - 1",
@@ -147,24 +155,24 @@ MUTANTS = [
     ("msg-wheel-frame", MS, "cdr.encode_wrench_stamped(stamp, self._frame[w], fw, mw)",
      "cdr.encode_wrench_stamped(stamp, self._contact[w], fw, mw)"),
     # --- set B: written after the tests of step 3 (held out from them) ---------------------
-    ("b-mf-dfz-fnomin", MF, "dfz = (Fz - Fz0p) / Fz0p ", "dfz = (Fz - Fz0p) / c.FNOMIN "),
-    ("b-mf-mz-fzmin", MF, "Fz_mz = (u_fz > 0.0) * maximum(Fz, c.FZMIN)", "Fz_mz = Fz"),
+    ("b-mf-dfz-fnomin", MF, "dfz = (Fz - Fz0p) / Fz0p ", "dfz = (Fz - Fz0p) / c[FNOMIN] "),
+    ("b-mf-mz-fzmin", MF, "Fz_mz = (u_fz > 0.0) * max(Fz, c[FZMIN])", "Fz_mz = Fz"),
     ("b-mf-shf", MF, "SHf = SHy + SVy / Kyap", "SHf = SHy"),
-    ("b-mf-br-cy", MF, "Br = c.QBZ9 * c.LKY / lmuy + c.QBZ10 * By * Cy",
-     "Br = c.QBZ9 * c.LKY / lmuy + c.QBZ10 * By"),
-    ("b-mf-areq-sign", MF, "ar_eq = atan(sqrt(tan(ar) ** 2 + kk)) * sign(ar)",
-     "ar_eq = atan(sqrt(tan(ar) ** 2 + kk)) * sign(at)"),
-    ("b-mf-ex-pex4", MF, "* (1.0 - c.PEX4 * sign(kx)) * c.LEX, 1.0)",
-     "* (1.0 + c.PEX4 * sign(kx)) * c.LEX, 1.0)"),
-    ("b-mf-mx-lowload", MF, "Mx = c.UNLOADED_RADIUS * Fz_mx * c.LMX * mx",
-     "Mx = c.UNLOADED_RADIUS * Fz * c.LMX * mx"),
-    ("b-tr-kt-sigma", TR, "kt = st.u / sk ", "kt = st.u / sa "),
+    ("b-mf-br-cy", MF, "Br = c[QBZ9] * c[LKY] / lmuy + c[QBZ10] * By * Cy",
+     "Br = c[QBZ9] * c[LKY] / lmuy + c[QBZ10] * By"),
+    ("b-mf-areq-sign", MF, "ar_eq = atan(sqrt(sq(tan(ar)) + kk)) * sign(ar)",
+     "ar_eq = atan(sqrt(sq(tan(ar)) + kk)) * sign(at)"),
+    ("b-mf-ex-pex4", MF, "* (1.0 - c[PEX4] * sign(kx)) * c[LEX], 1.0)",
+     "* (1.0 + c[PEX4] * sign(kx)) * c[LEX], 1.0)"),
+    ("b-mf-mx-lowload", MF, "Mx = c[UNLOADED_RADIUS] * Fz_mx * c[LMX] * mx",
+     "Mx = c[UNLOADED_RADIUS] * Fz * c[LMX] * mx"),
+    ("b-tr-kt-sigma", TR, "kt = st[S_U] / sk ", "kt = st[S_U] / sa "),
     ("b-tr-bg-sigma", TR, "bk, ba, bg = ax / sk, ax / sa, ax / sa_g",
      "bk, ba, bg = ax / sk, ax / sa, ax / sk"),
     ("b-tr-widen", TR, "widen = 1.0 / (1.0 - r)", "widen = 1.0 - r"),
     ("b-kin-rig-omega", KI, "omega = (vx + kappa * abs(vx)) / re\n    r = re",
      "omega = (vx + kappa * vx) / re\n    r = re"),
-    ("b-rx-ptx3-sign", RX, "math.exp(-c.PTX3 * dfz)", "math.exp(c.PTX3 * dfz)"),
+    ("b-rx-ptx3-sign", RX, "exp(-c[PTX3] * dfz)", "exp(c[PTX3] * dfz)"),
     ("b-grid-drop-oldest", GR, "del ch.samples[-1], ch.stamps[-1]", "del ch.samples[0], ch.stamps[0]"),
     ("b-frames-rotate-t", FR, "R[0][1] * v[0] + R[1][1] * v[1] + R[2][1] * v[2],",
      "R[1][0] * v[0] + R[1][1] * v[1] + R[1][2] * v[2],"),
@@ -184,6 +192,8 @@ def _copy_tree(dst: str) -> None:
 
 def _pytest(tree: str, args: list[str], timeout: float) -> tuple[bool, str]:
     env = dict(os.environ, PYTHONPATH=tree, PYTHONDONTWRITEBYTECODE="1")
+    if not JIT:
+        env["NUMBA_DISABLE_JIT"] = "1"
     env.setdefault("ROS_DOMAIN_ID", "100")
     env.setdefault("TIRE_TEST_DOMAIN_BASE", env["ROS_DOMAIN_ID"])
     cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
@@ -206,7 +216,12 @@ def main() -> int:
     ap.add_argument("--with-bag", action="store_true",
                     help="also run the ROS and bag tests for core-model mutants")
     ap.add_argument("--timeout", type=float, default=900.0)
+    ap.add_argument("--jit", action="store_true",
+                    help="run the mutants compiled by numba (default NUMBA_DISABLE_JIT=1: the "
+                    "very same source as plain Python, no compile per mutant)")
     a = ap.parse_args()
+    global JIT
+    JIT = a.jit
     chosen = [m for m in MUTANTS if a.k in m[0]]
     if a.list:
         for mid, f, old, new in chosen:
@@ -217,7 +232,11 @@ def main() -> int:
         os.symlink(SHARED, os.path.join(base, "shared"))   # the tests read ../shared
     tree = os.path.join(base, "tree")
     _copy_tree(tree)
-    fast = ["tests", *(f"--ignore={t}" for t in ROS_TESTS), *(f"--deselect={t}" for t in SLOW)]
+    rest = sorted(os.path.relpath(f, tree) for f in glob.glob(os.path.join(tree, "tests",
+                                                                           "test_*.py")))
+    rest = [f for f in rest if f not in ROS_TESTS]
+    order = [f for f in FIRST if f in rest] + [f for f in rest if f not in FIRST]
+    fast = [*order, *(f"--deselect={t}" for t in SLOW)]
     ok, why = _pytest(tree, fast, a.timeout)
     if not ok:
         print(f"the unmutated fast suite fails in the copy ({why}): fix that first")
