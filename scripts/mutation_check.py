@@ -211,7 +211,8 @@ def _pytest(tree: str, args: list[str], timeout: float) -> tuple[bool, str]:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("-k", default="", help="only mutants whose id contains this")
+    ap.add_argument("-k", default="", help="only mutants whose id contains one of these "
+                    "comma-separated strings")
     ap.add_argument("--list", action="store_true")
     ap.add_argument("--with-bag", action="store_true",
                     help="also run the ROS and bag tests for core-model mutants")
@@ -219,10 +220,13 @@ def main() -> int:
     ap.add_argument("--jit", action="store_true",
                     help="run the mutants compiled by numba (default NUMBA_DISABLE_JIT=1: the "
                     "very same source as plain Python, no compile per mutant)")
+    ap.add_argument("--no-baseline", action="store_true",
+                    help="skip the check that the unmutated fast suite passes in the copy")
     a = ap.parse_args()
     global JIT
     JIT = a.jit
-    chosen = [m for m in MUTANTS if a.k in m[0]]
+    keys = a.k.split(",")
+    chosen = [m for m in MUTANTS if any(k in m[0] for k in keys)]
     if a.list:
         for mid, f, old, new in chosen:
             print(f"{mid:22s} {f}: {old.strip()!r} -> {new.strip()!r}")
@@ -237,10 +241,11 @@ def main() -> int:
     rest = [f for f in rest if f not in ROS_TESTS]
     order = [f for f in FIRST if f in rest] + [f for f in rest if f not in FIRST]
     fast = [*order, *(f"--deselect={t}" for t in SLOW)]
-    ok, why = _pytest(tree, fast, a.timeout)
-    if not ok:
-        print(f"the unmutated fast suite fails in the copy ({why}): fix that first")
-        return 2
+    if not a.no_baseline:
+        ok, why = _pytest(tree, fast, a.timeout)
+        if not ok:
+            print(f"the unmutated fast suite fails in the copy ({why}): fix that first")
+            return 2
     caught = missed = na = 0
     t0 = time.time()
     for mid, rel, old, new in chosen:
@@ -250,7 +255,12 @@ def main() -> int:
             print(f"n/a     {mid:22s} (text found {text.count(old)} times: code changed)")
             na += 1
             continue
+        stamp = os.stat(path).st_mtime_ns
         open(path, "w", encoding="utf-8").write(text.replace(old, new))
+        # numba's cache keys a source by (mtime, size): give the mutant its own mtime (two
+        # writes within a clock tick would share one and load the stale compiled original)
+        # and the restored file its original one (its cached compile is valid again)
+        os.utime(path, ns=(stamp + 7_000_000_000, stamp + 7_000_000_000))
         try:
             ok, why = _pytest(tree, fast, a.timeout)
             stage = "fast"
@@ -262,6 +272,7 @@ def main() -> int:
                 stage = "ros"
         finally:
             open(path, "w", encoding="utf-8").write(text)
+            os.utime(path, ns=(stamp, stamp))
         if ok:
             missed += 1
             print(f"MISSED  {mid:22s} {rel}", flush=True)
