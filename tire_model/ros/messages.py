@@ -197,10 +197,11 @@ class MessagePath:
             return [], 0.0
         return missing, (self._wall_ns() - self._waiting_since) * 1e-9
 
-    def encoded_outputs(self):
+    def encoded_outputs(self, kinds: dict | None = None):
         """(wheel, {topic kind: bytes}) of every wheel that stepped, at the grid's model time:
         ``wrench`` about the wheel centre in the wheel frame, ``contact_wrench`` in ISO-W
-        about the contact point, ``slip`` the SLIP_FIELDS."""
+        about the contact point, ``slip`` the SLIP_FIELDS. ``kinds``: {wheel: the kinds to
+        encode} (a wheel not in it: none); None: all."""
         stamp = self.grid.model_ns
         for w, ch in self.grid.wheels.items():
             o = ch.output
@@ -208,13 +209,17 @@ class MessagePath:
                 continue
             if o.flags & LIMITED:
                 self.stats[w].limited += 1
-            fw, mw = wheel_frame_wrench(o, ch.sample)
-            yield w, {
-                "wrench": cdr.encode_wrench_stamped(stamp, self._frame[w], fw, mw),
-                "contact_wrench": cdr.encode_wrench_stamped(stamp, self._contact[w], o.force,
-                                                            o.moment),
-                "slip": cdr.encode_float64_multiarray(SLIP_LABEL, slip_values(o, stamp)),
-            }
+            want = OUTPUT_TOPICS if kinds is None else kinds.get(w, ())
+            enc = {}
+            if "wrench" in want:
+                fw, mw = wheel_frame_wrench(o, ch.sample)
+                enc["wrench"] = cdr.encode_wrench_stamped(stamp, self._frame[w], fw, mw)
+            if "contact_wrench" in want:
+                enc["contact_wrench"] = cdr.encode_wrench_stamped(stamp, self._contact[w],
+                                                                  o.force, o.moment)
+            if "slip" in want:
+                enc["slip"] = cdr.encode_float64_multiarray(SLIP_LABEL, slip_values(o, stamp))
+            yield w, enc
 
     # --- diagnostics ---------------------------------------------------------------------
     def _has_next(self, ch) -> bool:

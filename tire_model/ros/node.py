@@ -18,6 +18,7 @@ from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import (FloatingPointRange, ParameterDescriptor, ParameterType,
                                 SetParametersResult)
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import PublisherEventCallbacks, UnsupportedEventTypeError
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -64,10 +65,9 @@ class TireNode(Node):
                                          lambda m, w=w: self.path.on_load(w, m), in_qos,
                                          raw=True)
             self.pub[w] = {
-                "wrench": self.create_publisher(WrenchStamped, f"wheels/{w}/wrench", out_qos),
-                "contact_wrench": self.create_publisher(WrenchStamped,
-                                                        f"wheels/{w}/contact_wrench", out_qos),
-                "slip": self.create_publisher(Float64MultiArray, f"wheels/{w}/slip", out_qos)}
+                kind: self._output_publisher(w, kind, cls, out_qos)
+                for kind, cls in (("wrench", WrenchStamped), ("contact_wrench", WrenchStamped),
+                                  ("slip", Float64MultiArray))}
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", out_qos)
         self.lockstep = self.cfg.mode == "lockstep"
         self._jumps = 0
@@ -89,6 +89,26 @@ class TireNode(Node):
             f"serving {len(self.cfg.wheels)} wheels {timing}, substep "
             f"{self.path.grid.substep_s * 1e3:g} ms, model {self.cfg.model}, load from "
             f"{self.cfg.load_source}")
+
+    def _output_publisher(self, w: str, kind: str, cls, qos):
+        """An output publisher; its topic is encoded and published only while it has
+        subscribers (publishing reliable to another process costs 10-80 us a message here;
+        a co-simulation client mostly reads only the wrench)."""
+        key = (w, kind)
+        self._wanted = getattr(self, "_wanted", {})
+        self._wanted[key] = False
+
+        def matched(info, key=key):
+            self._wanted[key] = info.current_count > 0
+            self._kinds = {ww: frozenset(k for (x, k), on in self._wanted.items()
+                                         if x == ww and on) for ww, _ in self._wanted}
+        try:
+            return self.create_publisher(cls, f"wheels/{w}/{kind}", qos,
+                                         event_callbacks=PublisherEventCallbacks(
+                                             matched=matched))
+        except UnsupportedEventTypeError:      # no matched events: publish everything
+            self._wanted[key] = None
+            return self.create_publisher(cls, f"wheels/{w}/{kind}", qos)
 
     # --- parameters ----------------------------------------------------------------------
     def _declare_one(self, name: str, spec, default) -> object:
@@ -188,7 +208,8 @@ class TireNode(Node):
         self._publish_outputs()
 
     def _publish_outputs(self) -> None:
-        for w, encoded in self.path.encoded_outputs():
+        kinds = None if None in self._wanted.values() else getattr(self, "_kinds", {})
+        for w, encoded in self.path.encoded_outputs(kinds):
             pubs = self.pub[w]
             for kind, raw in encoded.items():   # published raw: no message objects built
                 pubs[kind].publish(raw)
