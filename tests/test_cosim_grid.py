@@ -59,11 +59,12 @@ def test_steps_when_every_wheel_is_in_and_not_before():
         assert path.advance_lockstep() == 1 and path.grid.model_ns == T0 + k * MS
 
 
-def test_lockstep_equals_timer_mode_on_the_same_inputs():
+@pytest.mark.parametrize("hold", ["first_order", "zero_order"])
+def test_lockstep_equals_timer_mode_on_the_same_inputs(hold):
     """Equal to the bit: the outputs at a model time are a function of the stamped inputs
-    only, whichever mode stepped the grid."""
+    only, whichever mode stepped the grid (with the same input hold)."""
     n = 60
-    lock, timer = make("lockstep"), make("timer")
+    lock, timer = make("lockstep", input_hold=hold), make("timer", input_hold=hold)
     got_lock, got_timer = {}, {}
     for k in range(n):
         for w in WHEELS:
@@ -148,3 +149,8 @@ def test_off_grid_stamps_are_counted():
 def test_lockstep_is_a_documented_choice():
     with pytest.raises(node_config.ConfigError, match="mode"):
         NodeConfig.from_values({"mode": "sync"})
+
+
+def test_input_hold_auto_is_zero_order_in_lockstep_only():
+    assert make("lockstep").cfg.resolved_hold == "zero_order"
+    assert make("timer").cfg.resolved_hold == "first_order"

@@ -97,9 +97,10 @@ GLOBAL = _specs(
     ParamSpec("low_speed_damping", 770.0, "low-speed damping D_low at standstill [N s/m] "
               "(report eq. 23-24: 2 x 385); raise it for a standstill that settles faster",
               (0.0, 1e6)),
-    ParamSpec("input_hold", "first_order", "wheel-state inputs between two samples: linear "
-              "(first_order) or the newest held (zero_order)",
-              choices=("first_order", "zero_order")),
+    ParamSpec("input_hold", "auto", "wheel-state inputs between two samples: linear "
+              "(first_order) or the newest held (zero_order); auto: zero_order in lock-step "
+              "(it couples best with an explicit client), first_order with the timer",
+              choices=("auto", "first_order", "zero_order")),
     ParamSpec("mode", "timer", "timer: advance on a fixed-rate timer to the clock; lockstep: "
               "co-simulation, advance as soon as every wheel's input for the next substep has "
               "arrived, whatever the clock (README \"Co-simulation\")",
@@ -171,7 +172,7 @@ class NodeConfig:
     step_on_input: bool = False
     mode: str = "timer"
     low_speed_damping: float = 770.0
-    input_hold: str = "first_order"
+    input_hold: str = "auto"
 
     @classmethod
     def from_values(cls, values: dict, wheel_values: dict[str, dict] | None = None
@@ -195,6 +196,14 @@ class NodeConfig:
                 raise ConfigError(f"parameter '{name}' cannot be changed at run time")
             GLOBAL[name].check(value)
         return dataclasses.replace(self, **changes)
+
+    @property
+    def resolved_hold(self) -> str:
+        """The input hold ``auto`` stands for: zero-order in lock-step (README
+        "Co-simulation": measured to couple best with an explicit client), else first-order."""
+        if self.input_hold != "auto":
+            return self.input_hold
+        return "zero_order" if self.mode == "lockstep" else "first_order"
 
     @property
     def wheel_names(self) -> list[str]:
@@ -240,7 +249,7 @@ def make_tire(cfg: NodeConfig, wheel: str, params: tire_properties.TireParameter
         return Tire(params, model=cfg.model, relaxation_form=cfg.relaxation,
                     c_fx=cfg.carcass_stiffness_x or None, c_fy=cfg.carcass_stiffness_y or None,
                     side=wc.side, friction_scale=cfg.friction_scale, pressure=wc.pressure,
-                    low_speed_damping=cfg.low_speed_damping, input_hold=cfg.input_hold)
+                    low_speed_damping=cfg.low_speed_damping, input_hold=cfg.resolved_hold)
     except ValueError as exc:
         raise ConfigError(f"wheel {wheel}: {exc}") from None
 
