@@ -103,6 +103,7 @@ class TimerModeTires(vc.RosTires):
         self.clock.publish(c)
 
     def exchange(self, stamp_ns, states):
+        stamp_ns += 10**9            # /clock cannot be negative: the run starts at 1 s
         if not self.primed:          # the first input produced nothing: prime one step early
             self.primed = True
             self._clock(stamp_ns - 10**6)

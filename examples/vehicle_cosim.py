@@ -206,6 +206,7 @@ class InProcessTires:
         from tire_model.ros.messages import MessagePath
         self.path = MessagePath(cfg, node_config.load_tires(cfg))
         self.frames = {w.name: w.frame for w in cfg.wheels}
+        self.kinds = {w: ("wrench",) for w in self.frames}     # what a client subscribes
 
     def exchange(self, stamp_ns: int, states: dict) -> dict:
         for w, st in states.items():
@@ -216,7 +217,7 @@ class InProcessTires:
         if self.path.grid.model_ns != stamp_ns:
             raise RuntimeError(f"no outputs at {stamp_ns} ns")
         out = {}
-        for w, enc in self.path.encoded_outputs():
+        for w, enc in self.path.encoded_outputs(self.kinds):
             _, _, force, torque = cdr.decode_wrench_stamped(enc["wrench"])
             out[w] = (force, torque)
         return out
