@@ -10,6 +10,7 @@ from __future__ import annotations
 import gc
 import signal
 import sys
+import time
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -18,7 +19,6 @@ from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import (FloatingPointRange, ParameterDescriptor, ParameterType,
                                 SetParametersResult)
 from rclpy.clock import Clock, ClockType
-from rclpy.event_handler import PublisherEventCallbacks, UnsupportedEventTypeError
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -69,6 +69,7 @@ class TireNode(Node):
                 for kind, cls in (("wrench", WrenchStamped), ("contact_wrench", WrenchStamped),
                                   ("slip", Float64MultiArray))}
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", out_qos)
+        self._kinds, self._kinds_at = {}, -1.0
         self.lockstep = self.cfg.mode == "lockstep"
         self._jumps = 0
         if self.lockstep:
@@ -91,24 +92,23 @@ class TireNode(Node):
             f"{self.cfg.load_source}")
 
     def _output_publisher(self, w: str, kind: str, cls, qos):
-        """An output publisher; its topic is encoded and published only while it has
-        subscribers (publishing reliable to another process costs 10-80 us a message here;
-        a co-simulation client mostly reads only the wrench)."""
-        key = (w, kind)
-        self._wanted = getattr(self, "_wanted", {})
-        self._wanted[key] = False
+        """An output publisher. In lock-step its topic is encoded and published only while
+        it has subscribers (publishing reliable to another process costs 10-80 us a message here,
+        and a co-simulation client mostly reads only the wrench): the subscriber counts
+        are read again every ``_KINDS_REFRESH_S``, so a new subscriber's first outputs come
+        within that of its discovery."""
+        return self.create_publisher(cls, f"wheels/{w}/{kind}", qos)
 
-        def matched(info, key=key):
-            self._wanted[key] = info.current_count > 0
-            self._kinds = {ww: frozenset(k for (x, k), on in self._wanted.items()
-                                         if x == ww and on) for ww, _ in self._wanted}
-        try:
-            return self.create_publisher(cls, f"wheels/{w}/{kind}", qos,
-                                         event_callbacks=PublisherEventCallbacks(
-                                             matched=matched))
-        except UnsupportedEventTypeError:      # no matched events: publish everything
-            self._wanted[key] = None
-            return self.create_publisher(cls, f"wheels/{w}/{kind}", qos)
+    _KINDS_REFRESH_S = 0.02
+
+    def _wanted_kinds(self) -> dict:
+        now = time.monotonic()
+        if now - self._kinds_at > self._KINDS_REFRESH_S:
+            self._kinds_at = now
+            self._kinds = {w: tuple(k for k, pub in pubs.items()
+                                    if pub.get_subscription_count())
+                           for w, pubs in self.pub.items()}
+        return self._kinds
 
     # --- parameters ----------------------------------------------------------------------
     def _declare_one(self, name: str, spec, default) -> object:
@@ -208,7 +208,9 @@ class TireNode(Node):
         self._publish_outputs()
 
     def _publish_outputs(self) -> None:
-        kinds = None if None in self._wanted.values() else getattr(self, "_kinds", {})
+        # lock-step only: the timer mode publishes every topic (a recorder joining it
+        # lost its first seconds with the counts read from another thread's discovery)
+        kinds = self._wanted_kinds() if self.lockstep else None
         for w, encoded in self.path.encoded_outputs(kinds):
             pubs = self.pub[w]
             for kind, raw in encoded.items():   # published raw: no message objects built
