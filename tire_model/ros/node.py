@@ -10,6 +10,7 @@ from __future__ import annotations
 import gc
 import signal
 import sys
+import time
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -64,11 +65,11 @@ class TireNode(Node):
                                          lambda m, w=w: self.path.on_load(w, m), in_qos,
                                          raw=True)
             self.pub[w] = {
-                "wrench": self.create_publisher(WrenchStamped, f"wheels/{w}/wrench", out_qos),
-                "contact_wrench": self.create_publisher(WrenchStamped,
-                                                        f"wheels/{w}/contact_wrench", out_qos),
-                "slip": self.create_publisher(Float64MultiArray, f"wheels/{w}/slip", out_qos)}
+                kind: self._output_publisher(w, kind, cls, out_qos)
+                for kind, cls in (("wrench", WrenchStamped), ("contact_wrench", WrenchStamped),
+                                  ("slip", Float64MultiArray))}
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", out_qos)
+        self._kinds, self._kinds_at = {}, -1.0
         self.lockstep = self.cfg.mode == "lockstep"
         self._jumps = 0
         if self.lockstep:
@@ -89,6 +90,25 @@ class TireNode(Node):
             f"serving {len(self.cfg.wheels)} wheels {timing}, substep "
             f"{self.path.grid.substep_s * 1e3:g} ms, model {self.cfg.model}, load from "
             f"{self.cfg.load_source}")
+
+    def _output_publisher(self, w: str, kind: str, cls, qos):
+        """An output publisher. In lock-step its topic is encoded and published only while
+        it has subscribers (publishing reliable to another process costs 10-80 us a message here,
+        and a co-simulation client mostly reads only the wrench): the subscriber counts
+        are read again every ``_KINDS_REFRESH_S``, so a new subscriber's first outputs come
+        within that of its discovery."""
+        return self.create_publisher(cls, f"wheels/{w}/{kind}", qos)
+
+    _KINDS_REFRESH_S = 0.02
+
+    def _wanted_kinds(self) -> dict:
+        now = time.monotonic()
+        if now - self._kinds_at > self._KINDS_REFRESH_S:
+            self._kinds_at = now
+            self._kinds = {w: tuple(k for k, pub in pubs.items()
+                                    if pub.get_subscription_count())
+                           for w, pubs in self.pub.items()}
+        return self._kinds
 
     # --- parameters ----------------------------------------------------------------------
     def _declare_one(self, name: str, spec, default) -> object:
@@ -197,7 +217,10 @@ class TireNode(Node):
         self._publish_outputs()
 
     def _publish_outputs(self) -> None:
-        for w, encoded in self.path.encoded_outputs():
+        # lock-step only: the timer mode publishes every topic (a recorder joining it
+        # lost its first seconds with the counts read from another thread's discovery)
+        kinds = self._wanted_kinds() if self.lockstep else None
+        for w, encoded in self.path.encoded_outputs(kinds):
             pubs = self.pub[w]
             for kind, raw in encoded.items():   # published raw: no message objects built
                 pubs[kind].publish(raw)
