@@ -53,6 +53,10 @@ FIRST = ("tests/test_oracle_extended.py", "tests/test_reversing.py",
 ROS_AFFECTED = (GR, MS)   # files whose mistakes the offline comparison cannot see
 SLOW = ("tests/test_transient.py::test_report_maneuvers_converge_in_dt",
         "tests/test_transient.py::test_standstill_with_noise_stays_bounded")
+# compiled-vs-plain consistency: under a mutant its compiled subprocess may load callers
+# cached from other, unchanged modules (numba's cache does not follow calls across files),
+# so a disagreement there says nothing about the mistake: not run
+NOT_RUN = ("tests/test_compiled.py::test_compiled_equals_plain_python",)
 
 # (id, file, original text (must occur exactly once), mistaken text)
 MUTANTS = [
@@ -240,7 +244,7 @@ def main() -> int:
                                                                            "test_*.py")))
     rest = [f for f in rest if f not in ROS_TESTS]
     order = [f for f in FIRST if f in rest] + [f for f in rest if f not in FIRST]
-    fast = [*order, *(f"--deselect={t}" for t in SLOW)]
+    fast = [*order, *(f"--deselect={t}" for t in SLOW + NOT_RUN)]
     if not a.no_baseline:
         ok, why = _pytest(tree, fast, a.timeout)
         if not ok:
