@@ -29,7 +29,11 @@ set +u
 # shellcheck disable=SC1091
 source install/setup.bash
 set -u
-echo "colcon_test: built in $((SECONDS - start)) s; colcon test:" >&2
+echo "colcon_test: built in $((SECONDS - start)) s" >&2
+# the installed copy has a numba cache of its own: fill it before tests start nodes from it
+python -c "from tire_model import batch; import sys, tire_model; t = batch.warm_up(); \
+print(f'colcon_test: {tire_model.__file__}: model compiled or loaded in {t:.1f} s', file=sys.stderr)"
+echo "colcon_test: colcon test:" >&2
 TIRE_INSTALL_PREFIX=$WS/install/tire_model colcon test --packages-select tire_model \
   --event-handlers console_direct+ --return-code-on-test-failure --pytest-args "$@"
 colcon test-result --test-result-base build/tire_model

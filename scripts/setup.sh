@@ -22,3 +22,7 @@ if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   .venv/bin/python -m pip install -q -e .
   echo "$want" > "$stamp"
 fi
+# Compile the tyre model into numba's cache now (about 15 s once; 1-2 s when cached), so that
+# the first tire_node start serves at once instead of compiling (README "Compiled core").
+.venv/bin/python -c "from tire_model import batch; import sys; t = batch.warm_up(); \
+print(f'setup: tyre model compiled or loaded from the cache in {t:.1f} s', file=sys.stderr)"

@@ -283,7 +283,9 @@ def test_prescribed_load_from_the_load_topic(ros):
                    20, "discovery")
     time.sleep(0.3)
     t0 = time.time()
-    while not (got and got[-1].wrench.force.z == 5000.0):
+    # the first output of a wheel is its zero-length first step (undeflected tyre, Fy 0):
+    # keep driving until the loaded tyre has rolled for a few steps
+    while sum(m.wrench.force.z == 5000.0 for m in got) < 5:
         assert time.time() - t0 < 15, f"no wrench with the prescribed load ({got[-1:]})"
         m = WrenchStamped()
         m.header.frame_id = "front_left_contact"

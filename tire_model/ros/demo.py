@@ -81,7 +81,7 @@ def main(argv: list[str] | None = None) -> int:
         return cdr.encode_odometry(stamp_ns, "odom", w, *wheel), alpha
 
     try:
-        deadline = time.monotonic() + 30
+        deadline = time.monotonic() + 120      # a first start may compile the model
         while not all(p.get_subscription_count() for p in pubs.values()):
             if node_proc.poll() is not None or time.monotonic() > deadline:
                 print("tire-demo: error: tire_node did not come up", file=sys.stderr)
