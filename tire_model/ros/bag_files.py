@@ -134,24 +134,32 @@ def replay(in_bag: str, cfg: NodeConfig, out_bag: str, storage: str = "mcap",
                 in_conn[topic] = out.add_connection(topic, msgtype, typestore=ts)
             out.write(in_conn[topic], logtime, raw)
         shown = [-5]
-        for k, now in enumerate(ticks):
-            while next_input < len(inputs) and inputs[next_input][0] <= now:
-                _, _, w, kind, data, _ = inputs[next_input]
-                if kind == "state":
-                    path.add_state(w, data, now)
-                else:
-                    path.on_load(w, data)
-                next_input += 1
-            n = path.advance_to(now)
-            if progress and len(ticks) > 2000:
-                _progress("tire-bag replay: model", k + 1, len(ticks), shown)
-            if n <= 0:
-                continue
+        def write_outputs():
+            nonlocal written
             stamp = path.grid.model_ns
             for w, encoded in path.encoded_outputs():
                 for kind, raw in encoded.items():
                     out.write(conn[(w, kind)], stamp, raw)
                     written += 1
+        for k, now in enumerate(ticks):
+            while next_input < len(inputs) and inputs[next_input][0] <= now:
+                _, _, w, kind, data, _ = inputs[next_input]
+                if kind == "state":
+                    path.add_state(w, data, now)
+                    # lock-step (README "Co-simulation"): as the node, after every input
+                    if path.lockstep and path.advance_lockstep() > 0:
+                        write_outputs()
+                else:
+                    path.on_load(w, data)
+                next_input += 1
+            if path.lockstep:
+                continue
+            n = path.advance_to(now)
+            if progress and len(ticks) > 2000:
+                _progress("tire-bag replay: model", k + 1, len(ticks), shown)
+            if n <= 0:
+                continue
+            write_outputs()
     elapsed = time.perf_counter() - started
     rejected = sum(st.rejected_total for st in path.stats.values())
     return {"inputs": len(inputs), "rejected": rejected, "ticks": len(ticks),
