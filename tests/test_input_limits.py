@@ -174,3 +174,17 @@ def test_non_finite_tyre_state_resets_the_tyre(default_params):
     assert ch.model_resets == 1 and ch.output is None
     grid.advance_to(20 * MS)                       # stepping on from undeflected
     assert ch.output is not None and math.isfinite(ch.output.fy)
+
+
+def test_a_wheel_centre_below_the_road_surface_is_rejected():
+    path = make_path()
+    for z, ok in ((0.001, True), (-0.001, False), (-0.3, False)):
+        assert (path.on_state("front_left", state(T0, pos=(0.0, 0.0, z)), T0) is not None) == ok
+    assert path.stats["front_left"].rejected == {"position": 2}
+
+
+def test_a_huge_frame_id_is_not_kept_in_the_diagnostics():
+    path = make_path()
+    path.on_state("front_left", state(T0, frame="x" * 10_000_000), T0)
+    _, message, _ = path.status("front_left", T0)
+    assert len(message) < 500 and "10000000 characters" in message

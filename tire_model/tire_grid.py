@@ -364,7 +364,7 @@ def sample_from_wheel_state(stamp_ns: int, position, orientation_xyzw, linear, a
     world frame; ``linear`` [m/s] and ``angular`` [rad/s]: velocity of the wheel centre and
     angular velocity of the wheel body, expressed in the wheel frame. Raises InputRejected
     (a ValueError) for non-finite values, a non-unit quaternion, or an input outside
-    ``limits``; a wheel centre below the road surface (deeper than its unloaded radius).
+    ``limits``, or a wheel centre below the road surface.
     """
     if not all(map(math.isfinite, (*position, *orientation_xyzw, *linear, *angular))):
         raise InputRejected("non_finite", "NaN or infinite value in pose or twist")
@@ -388,7 +388,7 @@ def sample_from_wheel_state(stamp_ns: int, position, orientation_xyzw, linear, a
         gamma = math.degrees(math.asin(max(-1.0, min(1.0, sin_g))))
         raise InputRejected("inclination", f"spin axis inclined {gamma:.4g} deg to the road "
                             f"plane, beyond +-{limits.inclination_deg:g} deg")
-    if position[2] - road_height < -unloaded_radius:
+    if position[2] < road_height:        # penetration beyond the unloaded radius
         raise InputRejected("position", f"wheel centre {position[2] - road_height:.6g} m "
                             "below the road surface")
     cs = contact_from_wheel(position, R, frames.rotate(R, linear), frames.rotate(R, angular),

@@ -53,6 +53,11 @@ class InputStats:
         return sum(self.rejected.values())
 
 
+def _short(name: str, n: int = 64) -> str:
+    """A received name for a message: a hostile 10 MB frame_id is not kept or republished."""
+    return repr(name) if len(name) <= n else repr(name[:n]) + f"... ({len(name)} characters)"
+
+
 def _flag_names(bits: int) -> str:
     return ",".join(k for k, v in TIRE_FLAGS.items() if bits & v) or "none"
 
@@ -120,11 +125,11 @@ class MessagePath:
         stamp, frame_id, child, pos, quat, lin, ang = decoded
         cfg = self.cfg
         if frame_id != cfg.world_frame:
-            self._reject(wheel, "frame_id", f"header.frame_id {frame_id!r} is not the world "
+            self._reject(wheel, "frame_id", f"header.frame_id {_short(frame_id)} is not the world "
                          f"frame {cfg.world_frame!r}")
             return None
         if child != self._frame[wheel]:
-            self._reject(wheel, "child_frame_id", f"child_frame_id {child!r} is not "
+            self._reject(wheel, "child_frame_id", f"child_frame_id {_short(child)} is not "
                          f"{self._frame[wheel]!r}")
             return None
         # ahead of the model clock: only once there is one (before the first tick a node on
