@@ -352,7 +352,8 @@ def config_dir() -> str:
         if prefix:
             candidates.append(os.path.join(prefix, "share", "tire_model", "config"))
     for cand in candidates:
-        if os.path.isdir(cand):
+        # our folder, not any 'config' beside an installed package: it holds our tyre
+        if os.path.isfile(os.path.join(cand, "default_car.tir")):
             return os.path.normpath(cand)
     raise FileNotFoundError("the tire_model config/ folder is not installed")
 
