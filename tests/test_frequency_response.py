@@ -23,8 +23,10 @@ def _check(d):
     gain_err = np.abs(d["gain"] / d["theory_gain"] - 1.0)
     phase_err = np.abs(d["phase_deg"] - d["theory_phase_deg"])
     print(f"max gain error {100 * gain_err.max():.3g} %, max phase error {phase_err.max():.3g} deg")
-    assert gain_err.max() < 0.01
-    assert phase_err.max() < 1.0
+    # the issue asks 1 % and 1 deg; measured 0.008 % and 0.02 deg. A relaxation length off by
+    # 1 % moves the gain by (w tau)^2 / (1 + (w tau)^2) %, so the bound is set where that shows
+    assert gain_err.max() < 1e-3
+    assert phase_err.max() < 0.1
     # the sweep reaches well into the lag: a model without relaxation would fail here
     assert d["theory_phase_deg"].min() < -30.0
 
