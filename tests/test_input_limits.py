@@ -21,7 +21,10 @@ T0 = 100 * 10**9
 
 
 def state(t_ns, wheel="front_left", *, lin=None, quat=None, pos=None, frame="odom"):
-    p, q, v, w = upright_wheel_state(16.6, math.radians(3), 0.02, 0.30, 0.305)
+    # the slip angle varies with the stamp (3 deg +- 2 deg, period 0.2 s), so a run that held
+    # an old sample instead of using the new ones cannot equal the clean run
+    alpha = math.radians(3.0 + 2.0 * math.sin(2 * math.pi * (t_ns - T0) * 1e-9 / 0.2))
+    p, q, v, w = upright_wheel_state(16.6, alpha, 0.02, 0.30, 0.305)
     return cdr.encode_odometry(t_ns, frame, wheel, pos or p, quat or q, lin or v, w)
 
 

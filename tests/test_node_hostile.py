@@ -26,8 +26,8 @@ WHEELS = ("front_left", "front_right")
 TIMEOUT_S = 0.5
 
 
-def state(wheel, t_ns, *, lin=None, quat=None, pos=None, ang=None):
-    p, q, v, w = upright_wheel_state(16.6, math.radians(3), 0.02, 0.30, 0.305)
+def state(wheel, t_ns, *, lin=None, quat=None, pos=None, ang=None, alpha_deg=3.0):
+    p, q, v, w = upright_wheel_state(16.6, math.radians(alpha_deg), 0.02, 0.30, 0.305)
     return cdr.encode_odometry(t_ns, "odom", wheel, pos or p, quat or q, lin or v, ang or w)
 
 
@@ -78,13 +78,13 @@ def test_hostile_inputs_never_kill_poison_or_freeze_the_node(ros):
                    20, "discovery")
     rng = random.Random(15)
 
-    def valid(seconds, wheels=WHEELS):
+    def valid(seconds, wheels=WHEELS, alpha_deg=3.0):
         end = time.monotonic() + seconds
         while time.monotonic() < end:
             now = time.time_ns()
             for w in wheels:
                 loads[w].publish(load(4000.0, now))
-                states[w].publish(state(w, now))
+                states[w].publish(state(w, now, alpha_deg=alpha_deg))
             ros.executor.spin_once(timeout_sec=0.01)
 
     valid(1.0)
@@ -105,13 +105,18 @@ def test_hostile_inputs_never_kill_poison_or_freeze_the_node(ros):
     while time.monotonic() < quiet_end:
         ros.executor.spin_once(timeout_sec=0.01)
     assert ros.proc.poll() is None, "tire_node died on hostile input"
-    # valid input resumes: each wheel is served again within one input timeout
+    # valid input resumes, at the opposite slip angle: each wheel is served again within one
+    # input timeout. A stale wheel keeps publishing with its last sample, so only a changed
+    # input shows that the new inputs are used: the lateral force must change sign.
+    before = {w: got[w][-1][1][1] for w in WHEELS}
     resumed = time.monotonic()
-    valid(3 * TIMEOUT_S)
+    valid(3 * TIMEOUT_S, alpha_deg=-3.0)
     for w in WHEELS:
         after = [t for t, _ in got[w] if t > resumed]
-        assert after and after[0] - resumed <= TIMEOUT_S, f"{w} did not recover"
         assert len(after) > 50, f"{w}: only {len(after)} wrenches after resuming"
+        flipped = [t for t, f in got[w] if t > resumed and f[1] * before[w] < 0]
+        assert flipped and flipped[0] - resumed <= TIMEOUT_S, \
+            f"{w} did not recover: the wrench does not follow the new inputs"
     for w in WHEELS:
         for _, values in got[w]:
             assert all(math.isfinite(v) for v in values), f"{w}: non-finite wrench {values}"
