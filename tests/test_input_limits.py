@@ -191,3 +191,25 @@ def test_a_huge_frame_id_is_not_kept_in_the_diagnostics():
     path.on_state("front_left", state(T0, frame="x" * 10_000_000), T0)
     _, message, _ = path.status("front_left", T0)
     assert len(message) < 500 and "10000000 characters" in message
+
+@pytest.mark.parametrize("name, ok", [
+    ("front_left", True), ("_fl", True), ("a__b", True), ("W2", True),
+    ("fl-1", False), ("9fl", False), ("a~b", False), ("front left", False), ("", False)])
+def test_a_wheel_name_is_accepted_exactly_when_its_topics_are_valid(name, ok):
+    """A wheel name the node could not subscribe with (wheels/<w>/state) is a ConfigError
+    naming the parameter, not a traceback at start-up; rclpy's validator is the truth."""
+    try:
+        from rclpy.validate_topic_name import validate_topic_name
+    except ImportError:
+        validate_topic_name = None
+    if validate_topic_name is not None and name:
+        if ok:
+            validate_topic_name(f"wheels/{name}/state")
+        else:
+            with pytest.raises(Exception):
+                validate_topic_name(f"wheels/{name}/state")
+    if ok:
+        NodeConfig.from_values({"wheels": (name,)})
+    else:
+        with pytest.raises(node_config.ConfigError, match="'wheels'"):
+            NodeConfig.from_values({"wheels": (name,)})

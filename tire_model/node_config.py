@@ -10,6 +10,7 @@ table is checked against these specs by ``tests/test_readme_tables.py``.
 from __future__ import annotations
 
 import dataclasses
+import re
 from dataclasses import dataclass
 from typing import Any
 
@@ -18,6 +19,7 @@ from .tire_grid import TireGrid
 from .transient import Tire
 
 DEFAULT_WHEELS = ("front_left", "front_right", "rear_left", "rear_right")
+WHEEL_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
 
 class ConfigError(ValueError):
@@ -185,6 +187,10 @@ class NodeConfig:
         names = list(merged.pop("wheels"))
         if not names or len(set(names)) != len(names) or not all(names):
             raise ConfigError(f"parameter 'wheels' must be distinct non-empty names, is {names}")
+        for w in names:     # each is a token of the topics wheels/<w>/... (ROS 2 name rules)
+            if not WHEEL_NAME.fullmatch(w):
+                raise ConfigError(f"parameter 'wheels': {w!r} cannot be a topic name token "
+                                  "(letters, digits and '_', not starting with a digit)")
         wheels = tuple(WheelConfig.from_values(w, (wheel_values or {}).get(w) or {})
                        for w in names)
         return cls(wheels=wheels, **merged)
