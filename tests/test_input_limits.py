@@ -21,7 +21,10 @@ T0 = 100 * 10**9
 
 
 def state(t_ns, wheel="front_left", *, lin=None, quat=None, pos=None, frame="odom"):
-    p, q, v, w = upright_wheel_state(16.6, math.radians(3), 0.02, 0.30, 0.305)
+    # the slip angle varies with the stamp (3 deg +- 2 deg, period 0.2 s), so a run that held
+    # an old sample instead of using the new ones cannot equal the clean run
+    alpha = math.radians(3.0 + 2.0 * math.sin(2 * math.pi * (t_ns - T0) * 1e-9 / 0.2))
+    p, q, v, w = upright_wheel_state(16.6, alpha, 0.02, 0.30, 0.305)
     return cdr.encode_odometry(t_ns, frame, wheel, pos or p, quat or q, lin or v, w)
 
 
@@ -174,3 +177,39 @@ def test_non_finite_tyre_state_resets_the_tyre(default_params):
     assert ch.model_resets == 1 and ch.output is None
     grid.advance_to(20 * MS)                       # stepping on from undeflected
     assert ch.output is not None and math.isfinite(ch.output.fy)
+
+
+def test_a_wheel_centre_below_the_road_surface_is_rejected():
+    path = make_path()
+    for z, ok in ((0.001, True), (-0.001, False), (-0.3, False)):
+        assert (path.on_state("front_left", state(T0, pos=(0.0, 0.0, z)), T0) is not None) == ok
+    assert path.stats["front_left"].rejected == {"position": 2}
+
+
+def test_a_huge_frame_id_is_not_kept_in_the_diagnostics():
+    path = make_path()
+    path.on_state("front_left", state(T0, frame="x" * 10_000_000), T0)
+    _, message, _ = path.status("front_left", T0)
+    assert len(message) < 500 and "10000000 characters" in message
+
+@pytest.mark.parametrize("name, ok", [
+    ("front_left", True), ("_fl", True), ("a__b", True), ("W2", True),
+    ("fl-1", False), ("9fl", False), ("a~b", False), ("front left", False), ("", False)])
+def test_a_wheel_name_is_accepted_exactly_when_its_topics_are_valid(name, ok):
+    """A wheel name the node could not subscribe with (wheels/<w>/state) is a ConfigError
+    naming the parameter, not a traceback at start-up; rclpy's validator is the truth."""
+    try:
+        from rclpy.validate_topic_name import validate_topic_name
+    except ImportError:
+        validate_topic_name = None
+    if validate_topic_name is not None and name:
+        if ok:
+            validate_topic_name(f"wheels/{name}/state")
+        else:
+            with pytest.raises(Exception):
+                validate_topic_name(f"wheels/{name}/state")
+    if ok:
+        NodeConfig.from_values({"wheels": (name,)})
+    else:
+        with pytest.raises(node_config.ConfigError, match="'wheels'"):
+            NodeConfig.from_values({"wheels": (name,)})
