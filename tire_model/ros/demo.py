@@ -136,6 +136,13 @@ def main(argv: list[str] | None = None) -> int:
     png = _plot(csv_path, os.path.join(args.out, "demo_fy_mz_alpha.png"), coeffs, args.fz)
     print(f"tire-demo: {len(rows)} wrenches received; wrote {csv_path} and {png}; "
           f"tire_node exit status {code}", file=sys.stderr)
+    expected = len(wheels) * int(args.duration * 100)      # the node's 100 Hz, every wheel
+    if len(rows) < 0.95 * expected:
+        # a late tick runs the substeps it missed and publishes the last one's output: on a
+        # loaded machine the figure then draws straight lines across the gaps
+        print(f"tire-demo: warning: {len(rows)} of about {expected} wrenches: the node's timer "
+              "fell behind (machine busy?); the figure joins the gaps with straight lines",
+              file=sys.stderr)
     return 0 if code == 0 else 1
 
 
