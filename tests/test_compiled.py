@@ -116,6 +116,20 @@ def test_cache_dir_choice(tmp_path, monkeypatch):
     assert jit.cache_dir(str(blocked / "pkg")) == str(tmp_path / "mine")
 
 
+def test_cache_folder_changes_with_any_model_source(tmp_path):
+    """numba keys a cached function by its own file: a tyre step compiled with an older
+    magic_formula.py would be loaded stale. The cache folder is keyed by every source."""
+    pkg = tmp_path / "tire_model"
+    shutil.copytree(os.path.join(ROOT, "tire_model"), pkg,
+                    ignore=shutil.ignore_patterns("__pycache__", "ros", "cli"))
+    key = jit.source_key(str(pkg))
+    assert key == jit.source_key(os.path.join(ROOT, "tire_model"))
+    mf_src = pkg / "magic_formula.py"
+    mf_src.write_text(mf_src.read_text().replace("Fy = ", "Fy = 1.0 * ", 1))
+    assert jit.source_key(str(pkg)) != key
+    assert jit.keyed_cache_dir(str(pkg)).endswith(f"model-{jit.source_key(str(pkg))}")
+
+
 @pytest.fixture
 def shared_tmp():
     """A temporary directory any user can enter (pytest's tmp_path is private to root)."""
@@ -162,7 +176,7 @@ def test_read_only_install_caches_in_the_user_dir(shared_tmp):
     assert proc.returncode == 0, proc.stderr[-3000:]
     lines = proc.stdout.split()
     cache = home / ".cache" / "tire_model" / "numba"
-    assert lines[0] == str(cache)
+    assert lines[0] == str(cache / f"model-{jit.source_key(str(install / 'tire_model'))}")
     assert lines[1].startswith(str(install))
     assert math.isfinite(float(lines[2]))
     assert any(f.endswith(".nbi") for _, _, fs in os.walk(cache) for f in fs)

@@ -9,10 +9,15 @@ Every equation module decorates its functions with :func:`njit` from here, so th
 - the cache goes to ``NUMBA_CACHE_DIR`` when set, else next to the sources when that
   directory is writable, else to ``$XDG_CACHE_HOME/tire_model/numba`` (default
   ``~/.cache/tire_model/numba``): a read-only install tree (a colcon ``install/`` owned by
-  another user) still caches.
+  another user) still caches;
+- within it, in a folder named after a hash of every model source (:func:`source_key`):
+  numba keys a cached function by its own file only, so a compiled tyre step would keep
+  the Magic Formula it was compiled with after magic_formula.py changed (an upgrade, an
+  edit). A changed source is a new folder, and the code is compiled afresh.
 """
 from __future__ import annotations
 
+import hashlib
 import os
 import tempfile
 
@@ -44,14 +49,31 @@ def cache_dir(package_dir: str = PACKAGE_DIR) -> str | None:
     return user_cache_dir()
 
 
-CACHE_DIR = cache_dir()
-if CACHE_DIR is not None:
-    os.environ.setdefault(ENV_CACHE_DIR, CACHE_DIR)
+def source_key(package_dir: str = PACKAGE_DIR) -> str:
+    """A hash of the model's sources (every module of the package's top level, where the
+    compiled functions live): the name of the cache folder that holds code compiled from
+    exactly these sources."""
+    h = hashlib.sha1()
+    for name in sorted(os.listdir(package_dir)):
+        if name.endswith(".py"):
+            with open(os.path.join(package_dir, name), "rb") as fh:
+                h.update(name.encode() + b"\0" + fh.read())
+    return h.hexdigest()[:16]
 
-import numba  # noqa: E402  (after NUMBA_CACHE_DIR is decided)
 
-if CACHE_DIR is not None:
-    numba.config.CACHE_DIR = CACHE_DIR    # numba imported earlier by someone else
+def keyed_cache_dir(package_dir: str = PACKAGE_DIR) -> str:
+    """The cache folder of these sources: :func:`cache_dir` (or ``__pycache__`` beside the
+    sources) / ``model-<source_key>``."""
+    base = cache_dir(package_dir) or os.path.join(package_dir, "__pycache__")
+    return os.path.join(base, f"model-{source_key(package_dir)}")
+
+
+# Not written back to the environment: a child process derives the same folder itself.
+CACHE_DIR = keyed_cache_dir()
+
+import numba  # noqa: E402
+
+numba.config.CACHE_DIR = CACHE_DIR        # read when each cached function is decorated
 DISABLED = os.environ.get("NUMBA_DISABLE_JIT", "0") not in ("", "0")
 prange = numba.prange
 

@@ -46,7 +46,7 @@ class TireNode(Node):
         # or timed: compilation must cost no input and no model time
         took = batch.warm_up()
         self.get_logger().info(f"tyre model compiled or loaded from the cache in {took:.2f} s"
-                               f" (cache: {batch.jit.CACHE_DIR or 'beside the sources'})")
+                               f" (cache: {batch.jit.CACHE_DIR})")
         self.late_ticks = 0
         self.ticks = 0
         self._last_tick_ns: int | None = None
