@@ -4,17 +4,8 @@
     tire-rig frequency --tir FILE --out DIR [--speeds 10,20,30] [--loads 4000,8000]
                        [--freqs 0.5,1,...] [--amplitude DEG] [--large-amplitude DEG]
 
-Maneuvers (t in s):
-
-- ``lateral``: the report's pure lateral case, |V| = 16.6 m/s, alpha = 15 deg sin(2 pi t / 8),
-  kappa = 0, 8 s;
-- ``combined``: the same alpha with kappa from -1 to 1 linearly over 8 s;
-- ``constant``: alpha = 5 deg, kappa = 0.05, 4 s;
-- ``step_steer``: alpha steps from 0 to 5 deg at t = 0.5 s, 2 s;
-- ``braking``: from 16.6 m/s at 6 m/s^2 to a stop with kappa = -0.1 while rolling, alpha 2 deg,
-  then 2 s at standstill;
-- ``reversing``: free rolling from +2 m/s to -2 m/s over 4 s at alpha 2 deg;
-- ``standstill``: 60 s at zero speed and spin with seeded noise on the velocities.
+The maneuvers (``lateral``, ``combined``, ``constant``, ``step_steer``, ``braking``,
+``reversing``, ``standstill``) are defined and described in :mod:`tire_model.maneuvers`.
 
 Writes ``DIR/MANEUVER.csv`` (columns ``t, alpha, kappa, fz, fx, fy, mz, mx, my, alpha_t,
 kappa_t``: s, rad, -, N, N m; ISO-W contact frame as ``tire-eval``) for ``--model`` and PNG
