@@ -23,7 +23,6 @@ machine is shared and noisy: compare the modes within one run.
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import math
 import os
 import statistics
@@ -36,11 +35,8 @@ os.environ["ROS_DOMAIN_ID"] = os.environ.get("BENCH_DOMAIN", os.environ.get("ROS
                                                                            "78"))
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, ROOT)
-_spec = importlib.util.spec_from_file_location("vehicle_cosim",
-                                               os.path.join(ROOT, "examples", "vehicle_cosim.py"))
-vc = importlib.util.module_from_spec(_spec)
-sys.modules["vehicle_cosim"] = vc
-_spec.loader.exec_module(vc)
+sys.path.insert(0, os.path.join(ROOT, "examples"))     # the example, as a user copies it
+import vehicle_cosim as vc  # noqa: E402
 
 from tire_model import node_config, tire_properties  # noqa: E402
 from tire_model.node_config import NodeConfig  # noqa: E402

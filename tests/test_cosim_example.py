@@ -1,7 +1,6 @@
 """examples/vehicle_cosim.py driving tire_node in lock-step (briefly): the step steer's yaw
 rate against the single-track model with the tyres' trail, and the straight-line drift of
 mirrored asymmetric tyres."""
-import importlib.util
 import math
 import os
 import sys
@@ -14,11 +13,8 @@ from tire_model import node_config, tire_properties  # noqa: E402
 from tire_model.node_config import NodeConfig  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-_spec = importlib.util.spec_from_file_location(
-    "vehicle_cosim", os.path.join(ROOT, "examples", "vehicle_cosim.py"))
-vc = importlib.util.module_from_spec(_spec)
-sys.modules["vehicle_cosim"] = vc          # dataclasses look their module up there
-_spec.loader.exec_module(vc)
+sys.path.insert(0, os.path.join(ROOT, "examples"))     # the example, as a user copies it
+import vehicle_cosim as vc  # noqa: E402
 
 SIDES = {"front_left": "left", "front_right": "right", "rear_left": "left",
          "rear_right": "right"}

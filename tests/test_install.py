@@ -26,7 +26,9 @@ ROS_PACKAGE = re.compile(r"^(rclpy|rcl_interfaces|\w+_msgs|\w+_interfaces)$")
 
 
 def third_party_imports(folder: str) -> dict[str, set[str]]:
-    """{top-level module: files importing it} for the non-stdlib, non-tire_model imports."""
+    """{top-level module: files importing it} for the non-stdlib imports that are not this
+    repository's own code (tire_model, tests, the examples/ a test imports)."""
+    own = {"tire_model", "tests"} | {p.stem for p in (ROOT / "examples").glob("*.py")}
     found: dict[str, set[str]] = {}
     for path in sorted((ROOT / folder).rglob("*.py")):
         for node in ast.walk(ast.parse(path.read_text(), str(path))):
@@ -38,7 +40,7 @@ def third_party_imports(folder: str) -> dict[str, set[str]]:
                 continue
             for name in names:
                 top = name.split(".")[0]
-                if top not in sys.stdlib_module_names and top not in ("tire_model", "tests"):
+                if top not in sys.stdlib_module_names and top not in own:
                     found.setdefault(top, set()).add(str(path.relative_to(ROOT)))
     return found
 
