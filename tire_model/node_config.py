@@ -222,11 +222,6 @@ class NodeConfig:
         raise KeyError(name)
 
 
-def check(name: str, value) -> None:
-    """Raise ConfigError if ``value`` is not valid for the global parameter ``name``."""
-    GLOBAL[name].check(value)
-
-
 def from_yaml(path: str) -> NodeConfig:
     """The configuration of a node YAML file (``/**`` or ``tire_node`` entries), defaults
     filled in and validated."""
