@@ -135,7 +135,7 @@ def mf_evaluate(c, fz, kappa, alpha, gamma, vx, omega, limits, reduce_slips, pre
     """The Magic Formula: :func:`evaluate`'s equations on the coefficient array ``c``;
     ``omega``, ``pressure``, ``phit``, ``phi`` NaN when not given; ``limits`` and
     ``reduce_slips`` are 1.0 or 0.0 (floats: numba would compile a copy for each literal
-    True / False). Returns MFResult's fields (all floats: the flags too)."""
+    True / False). Returns MFResult's fields (floats, the flags an int)."""
     s = c[SIDE]
     alpha = s * alpha                                       # mirrored tyre: y -> -y
     gamma = s * gamma
@@ -405,6 +405,7 @@ def mf_evaluate(c, fz, kappa, alpha, gamma, vx, omega, limits, reduce_slips, pre
         Re = rolling_radius(c, u_fz, omega, dpi)
         v_roll = omega * Re
     vv = vx / c[LONGVL]
+    vv4 = c[QSY4] * vv ** 4.0 if c[QSY4] != 0.0 else 0.0   # pow is the dearest call here
     # [T] rolling-direction ramp: sin(pi/2 * v_roll/VXLOW), exactly +-1 beyond VXLOW
     ramp = clip(v_roll * c[INV_VXLOW], -1.0, 1.0)
     if abs(ramp) < 1.0:
@@ -412,22 +413,18 @@ def mf_evaluate(c, fz, kappa, alpha, gamma, vx, omega, limits, reduce_slips, pre
     if c[MF6]:   # [P] 4.E70 in the form of the MF 6.1 paper (A48), with Fz0 in front [T]
         fzr = Fz * lowload / Fz0
         My = (-c[UNLOADED_RADIUS] * Fz0 * c[LMY]
-              * (c[QSY1] + c[QSY2] * Fx / Fz0 + c[QSY3] * abs(vv) + c[QSY4] * vv ** 4.0
+              * (c[QSY1] + c[QSY2] * Fx / Fz0 + c[QSY3] * abs(vv) + vv4
                  + (c[QSY5] + c[QSY6] * fzr) * gamma * gamma)
               * (fzr ** c[QSY7] * (press / c[NOMPRES]) ** c[QSY8]) * ramp) * c[ON_X]
     else:
         My = (-c[UNLOADED_RADIUS] * Fz * lowload * c[LMY]
-              * (c[QSY1] + c[QSY2] * Fx / Fz0 + c[QSY3] * abs(vv) + c[QSY4] * vv ** 4.0)
+              * (c[QSY1] + c[QSY2] * Fx / Fz0 + c[QSY3] * abs(vv) + vv4)
               * ramp) * c[ON_X]                              # [A] My
     return (Fx, s * Fy, s * Mx, My, s * Mz, Fz, kappa, s * alpha, s * gamma, Kxk,
-                    Kya, mux, muy, t, Mzr, Re, float(flags))
+                    Kya, mux, muy, t, Mzr, Re, int(flags))
 
 
 # ---- Python entry points (Coefficients in, floats or arrays out) --------------------------
-def _opt(x) -> float:
-    return NAN if x is None else float(x)
-
-
 def slip_stiffness_x(c: Coefficients, fz: float, dfz: float, dpi: float | None = None) -> float:
     """K_xk [N] at load ``fz`` [N], dfz = (fz - F'z0) / F'z0 ([P] 4.E15)."""
     return kxk(c.array, float(fz), float(dfz), c.DPI0 if dpi is None else float(dpi))
@@ -475,10 +472,15 @@ def evaluate(c: Coefficients, fz: float, kappa: float, alpha: float, gamma: floa
     alpha below VXLOW (the steady-state low-speed model [T]; the transient model turns it
     off because its deflection states already handle standstill).
     """
-    r = mf_evaluate(c.array, float(fz), float(kappa), float(alpha), float(gamma), float(vx),
-                    _opt(omega), float(bool(limits)), float(bool(reduce_slips)), _opt(pressure),
-                    _opt(phit), _opt(phi))
-    return MFResult(*r[:16], int(r[16]))
+    # floats only: an int would make numba compile another copy of the function
+    return _new_result(MFResult, mf_evaluate(
+        c.array, float(fz), float(kappa), float(alpha), float(gamma), float(vx),
+        NAN if omega is None else float(omega), 1.0 if limits else 0.0,
+        1.0 if reduce_slips else 0.0, NAN if pressure is None else float(pressure),
+        NAN if phit is None else float(phit), NAN if phi is None else float(phi)))
+
+
+_new_result = tuple.__new__     # MFResult from the compiled tuple, without re-packing
 
 
 @njit(parallel=True)
@@ -487,8 +489,10 @@ def _evaluate_points(c, fz, kappa, alpha, gamma, vx, omega, pressure, phit, limi
     for i in prange(fz.size):
         r = mf_evaluate(c, fz[i], kappa[i], alpha[i], gamma[i], vx[i], omega[i], limits,
                         1.0, pressure[i], phit[i], NAN)
-        for j in range(len(r)):
-            out[j, i] = r[j]
+        rf = r[:16]                          # the floats (the flags are an int)
+        for j in range(16):
+            out[j, i] = rf[j]
+        out[16, i] = r[16]
 
 
 def evaluate_array(c: Coefficients, fz, kappa, alpha, gamma, vx, omega=None,

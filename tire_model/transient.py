@@ -196,7 +196,13 @@ def _phi(z):
 @njit
 def exact_step(x0, a0, a1, b, h):
     """x(h) for dx/dt = a(t) - b x, a linear from a0 to a1 over [0, h], b >= 0 constant."""
-    e, p1, p2 = _phi(b * h)
+    return _exact_step_phi(x0, a0, a1, h, _phi(b * h))
+
+
+@njit(inline="always")
+def _exact_step_phi(x0, a0, a1, h, phi):
+    """:func:`exact_step` with ``phi`` = _phi(b h) given (shared by the states of one b)."""
+    e, p1, p2 = phi
     return e * x0 + h * (a0 * p1 + (a1 - a0) * p2)
 
 
@@ -301,10 +307,14 @@ def step_wheel(c, cp, g, st, inp, dt, out):
             st[S_U] = st[S_V_ALPHA] = st[S_V_GAMMA] = st[S_V_PHI] = 0.0
         else:
             bk, ba, bg = ax / sk, ax / sa, ax / sa_g
+            # one _phi (an exp and an expm1) per distinct b: v_gamma and v_phi share
+            # sigma_alpha of eq. 27 / 29, and so does v_alpha unless eq. 25 rescaled it
+            phi_g = _phi(bg * dt)
+            phi_a = phi_g if ba == bg else _phi(ba * dt)
             st[S_U] = exact_step(st[S_U], a0_0, a1_0, bk, dt)
-            st[S_V_ALPHA] = exact_step(st[S_V_ALPHA], a0_1, a1_1, ba, dt)
-            st[S_V_GAMMA] = exact_step(st[S_V_GAMMA], a0_2, a1_2, bg, dt)
-            st[S_V_PHI] = exact_step(st[S_V_PHI], a0_3, a1_3, bg, dt)
+            st[S_V_ALPHA] = _exact_step_phi(st[S_V_ALPHA], a0_1, a1_1, dt, phi_a)
+            st[S_V_GAMMA] = _exact_step_phi(st[S_V_GAMMA], a0_2, a1_2, dt, phi_g)
+            st[S_V_PHI] = _exact_step_phi(st[S_V_PHI], a0_3, a1_3, dt, phi_g)
         st[S_A0], st[S_A1], st[S_A2], st[S_A3] = a1_0, a1_1, a1_2, a1_3
         st[S_HAS_PREV] = 1.0
         st[S_TIME] += dt
@@ -354,6 +364,22 @@ def step_wheel(c, cp, g, st, inp, dt, out):
     out[O_MCX] = mx + ry * fz - rz * fy
     out[O_MCY] = my + rz * fx - rx * fz
     out[O_MCZ] = mz + rx * fy - ry * fx
+
+
+@njit
+def step_one(params, st, io, dt, vx, vy, omega, gamma, yaw_rate, fz, penetration,
+             penetration_rate, rpc_x, rpc_y, rpc_z):
+    """:func:`step_wheel` for :meth:`Tire.step`, with few array arguments (each costs the
+    call from Python about 0.15 us): ``params`` = the coefficients, the USE_MODE 3
+    coefficients and the settings row end to end; ``io`` = the input row, then the output
+    row; the inputs as floats (slots I_*)."""
+    n = (params.size - N_SETTINGS) // 2
+    inp = io[:N_INPUT]
+    inp[I_VX], inp[I_VY], inp[I_OMEGA], inp[I_GAMMA], inp[I_YAW_RATE] = (
+        vx, vy, omega, gamma, yaw_rate)
+    inp[I_FZ], inp[I_PENETRATION], inp[I_PENETRATION_RATE] = fz, penetration, penetration_rate
+    inp[I_RPC_X], inp[I_RPC_Y], inp[I_RPC_Z] = rpc_x, rpc_y, rpc_z
+    step_wheel(params[:n], params[n:2 * n], params[2 * n:], st, inp, dt, io[N_INPUT:])
 
 
 def input_row(cs: ContactState, row: np.ndarray) -> None:
@@ -426,8 +452,14 @@ class Tire:
         self.settings.flags.writeable = False
         self.state_row = np.empty(N_STATE)
         self.reset()
-        self._input = np.empty(N_INPUT)
-        self._output = np.empty(N_OUTPUT)
+        # step_one's arguments: coefficients | USE_MODE 3 coefficients | settings; input |
+        # output
+        self._params = np.concatenate([self.coeffs.array, self.pure_coeffs.array,
+                                       self.settings])
+        self._params.flags.writeable = False
+        self._io = np.empty(N_INPUT + N_OUTPUT)
+        self._input = self._io[:N_INPUT]
+        self._output = self._io[N_INPUT:]
 
     # --- state -------------------------------------------------------------------------
     def reset(self) -> None:
@@ -462,7 +494,11 @@ class Tire:
         """Advance the states by ``dt`` [s] to the inputs ``cs`` and evaluate the forces."""
         if not dt >= 0.0:
             raise ValueError(f"dt must be >= 0, is {dt}")
-        input_row(cs, self._input)
-        step_wheel(self.coeffs.array, self.pure_coeffs.array, self.settings, self.state_row,
-                   self._input, float(dt), self._output)
+        r, fz = cs.centre_to_contact, cs.fz
+        if r is None:
+            r = (NAN, NAN, NAN)
+        step_one(self._params, self.state_row, self._io, float(dt), float(cs.vx),
+                 float(cs.vy), float(cs.omega), float(cs.gamma), float(cs.yaw_rate),
+                 NAN if fz is None else float(fz), float(cs.penetration),
+                 float(cs.penetration_rate), float(r[0]), float(r[1]), float(r[2]))
         return TireOutput.from_row(self._output, cs.rotation)
