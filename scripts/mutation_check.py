@@ -13,11 +13,13 @@ then the tests run there:
    TireGrid on the same code, so a model mistake changes both sides alike, and the golden
    bag is a regression record, not an independent truth (``--with-bag`` counts it anyway).
 
-The first 51 mutants were written before the tests of issue 11 step 3, the 14 of "set B"
-after them (both held out: what a careful engineer might plausibly get wrong, not tuned to
-the tests). First run of the 51 (tests of 1e6d612): 48 caught (94.1 %); the three misses
+The first 51 mutants ("set A") were written before the tests of issue 11 step 3, the 14 of
+"set B" after them, the 45 of "set C" (ids ``c-...``) in session 2 before that session's
+tests (all held out: what a careful engineer might plausibly get wrong, not tuned to the
+tests). First run of the 51 (tests of 1e6d612): 48 caught (94.1 %); the three misses
 (INFLPRES for NOMPRES in My, gamma for gamma^2 in My, the sign of the penetration rate)
-got tests afterwards, so they are no longer held out.
+got tests afterwards, so they are no longer held out. A mutant whose text no longer occurs
+exactly once (the code moved on) is reported ``n/a`` and listed at the end: retarget it.
 
     .venv/bin/python scripts/mutation_check.py            # all mutants (~15-25 min, 2 cores)
     .venv/bin/python scripts/mutation_check.py -k frames  # a subset by id substring
@@ -45,12 +47,13 @@ MF, TR, KI, FR, RX, GR, MS = ("tire_model/magic_formula.py", "tire_model/transie
                               "tire_model/relaxation.py", "tire_model/tire_grid.py",
                               "tire_model/ros/messages.py")
 CO = "tire_model/coefficients.py"
+BA, VE, NC = "tire_model/batch.py", "tire_model/vertical.py", "tire_model/node_config.py"
 ROS_TESTS = ("tests/test_node.py", "tests/test_bag.py")
 JIT = False   # --jit: compile every mutant (minutes each); default: the same source as Python
 # the test files in the order they run: quick, independent-truth files first (the rest after)
 FIRST = ("tests/test_oracle_extended.py", "tests/test_reversing.py",
          "tests/test_physics_transient.py", "tests/test_hand_calcs.py", "tests/test_oracle.py")
-ROS_AFFECTED = (GR, MS)   # files whose mistakes the offline comparison cannot see
+ROS_AFFECTED = (GR, MS, NC)   # files whose mistakes the offline comparison cannot see
 SLOW = ("tests/test_transient.py::test_report_maneuvers_converge_in_dt",
         "tests/test_transient.py::test_standstill_with_noise_stays_bounded")
 # compiled-vs-plain consistency: under a mutant its compiled subprocess may load callers
@@ -154,8 +157,8 @@ MUTANTS = [
      "self.model_ns = max(lower, (-(-first // self.substep_ns) - 1) * self.substep_ns)",
      "self.model_ns = max(lower, first - self.substep_ns)"),
     # --- output frames ---------------------------------------------------------------------
-    ("msg-contact-frame", MS, "cdr.encode_wrench_stamped(stamp, self._contact[w], o.force,",
-     "cdr.encode_wrench_stamped(stamp, self._frame[w], o.force,"),
+    ("msg-contact-frame", MS, "cdr.encode_wrench_stamped(stamp, self._contact[w],",
+     "cdr.encode_wrench_stamped(stamp, self._frame[w],"),
     ("msg-wheel-frame", MS, "cdr.encode_wrench_stamped(stamp, self._frame[w], fw, mw)",
      "cdr.encode_wrench_stamped(stamp, self._contact[w], fw, mw)"),
     # --- set B: written after the tests of step 3 (held out from them) ---------------------
@@ -180,7 +183,91 @@ MUTANTS = [
     ("b-grid-drop-oldest", GR, "del ch.samples[-1], ch.stamps[-1]", "del ch.samples[0], ch.stamps[0]"),
     ("b-frames-rotate-t", FR, "R[0][1] * v[0] + R[1][1] * v[1] + R[2][1] * v[2],",
      "R[1][0] * v[0] + R[1][1] * v[1] + R[1][2] * v[2],"),
+    # --- set C: written in session 2 before any of its tests (held out from them) ----------
+    # batch.advance
+    ("c-batch-first-dt", BA, "h = 0.0 if fresh[i] else dt", "h = dt"),
+    ("c-batch-fresh-kept", BA, "stepped[i] += 1\n                fresh[i] = False",
+     "stepped[i] += 1"),
+    ("c-batch-reset-fresh", BA, "resets[i] += 1\n                fresh[i] = True",
+     "resets[i] += 1\n                fresh[i] = False"),
+    # tire_grid: scheduling and gather
+    ("c-grid-gather-first", GR, "if sample is not last[i]:", "if last[i] is None:"),
+    ("c-grid-supersede-floor", GR,
+     "if i > 0 and -(-ch.stamps[i - 1] // self.substep_ns) == k:",
+     "if i > 0 and ch.stamps[i - 1] // self.substep_ns == k:"),
+    ("c-grid-select-index", GR, "return ch.samples[0]", "return ch.samples[i]"),
+    ("c-grid-ready-max", GR, "t = min(min(newest), now_ns)", "t = min(max(newest), now_ns)"),
+    ("c-grid-stale-future", GR, "i = bisect.bisect_right(ch.stamps, now_ns) - 1",
+     "i = len(ch.stamps) - 1"),
+    ("c-grid-lockstep-max", GR, "self._floor(min(ch.stamps[-1] for ch",
+     "self._floor(max(ch.stamps[-1] for ch"),
+    ("c-grid-incl-radians", GR,
+     "if abs(sin_g) > math.sin(math.radians(limits.inclination_deg)):",
+     "if abs(sin_g) > math.radians(limits.inclination_deg):"),
+    ("c-grid-vel-rotate-t", GR, "frames.rotate(R, linear), frames.rotate(R, angular)",
+     "frames.rotate_t(R, linear), frames.rotate(R, angular)"),
+    # messages / node_config input checks
+    ("c-msg-lead-abs", MS, "stamp - now_ns > self._max_lead_ns",
+     "abs(stamp - now_ns) > self._max_lead_ns"),
+    ("c-msg-load-zero", MS, "0.0 <= fz <= limit", "0.0 < fz <= limit"),
+    ("c-msg-child-name", MS, "if child != self._frame[wheel]:", "if child != wheel:"),
+    ("c-cfg-range-nan", NC, "if not lo <= value <= hi:", "if value < lo or value > hi:"),
+    ("c-cfg-hold-swap", NC, 'return "zero_order" if self.mode == "lockstep" else "first_order"',
+     'return "first_order" if self.mode == "lockstep" else "zero_order"'),
+    ("c-cfg-cfy-copy", NC, "c_fy=cfg.carcass_stiffness_y or None",
+     "c_fy=cfg.carcass_stiffness_x or None"),
+    # relaxation, vertical
+    ("c-rx-no-fzmin", RX, "fz = min(max(fz, c[FZMIN]), c[FZMAX])", "fz = min(fz, c[FZMAX])"),
+    ("c-rx-pty2-fnomin", RX, "atan(fz / (c[PTY2] * c[FZ0P]))", "atan(fz / (c[PTY2] * c[FNOMIN]))"),
+    ("c-rx-pcfy2-linear", RX, "(1.0 + c[PCFY1] * dfz + c[PCFY2] * dfz * dfz)",
+     "(1.0 + c[PCFY1] * dfz + c[PCFY2] * dfz)"),
+    ("c-vert-qfz2-linear", VE,
+     "* (c[Q_FZ1] * x + c[Q_FZ2] * x * x)\n               * c[FNOMIN], 0.0)",
+     "* (c[Q_FZ1] * x + c[Q_FZ2] * x)\n               * c[FNOMIN], 0.0)"),
+    ("c-vert-defl-root", VE, "sqrt(max(b * b + 4.0 * a * k, 0.0))",
+     "sqrt(max(b * b + 2.0 * a * k, 0.0))"),
+    ("c-vert-62-ratio", VE, "ratio = rl / r_om", "ratio = r_om / rl"),
+    ("c-vert-61-free-radius", TR,
+     "rho = pen + _free_radius(c, inp[I_OMEGA]) - c[UNLOADED_RADIUS]", "rho = pen"),
+    # frames
+    ("c-frames-quat-row2", FR, "(xy + wz, 1.0 - xx - zz, yz - wx)",
+     "(xy - wz, 1.0 - xx - zz, yz - wx)"),
+    ("c-frames-quat-nan", FR, "if not abs(n2 - 1.0) <= 2.0 * tol:", "if abs(n2 - 1.0) > 2.0 * tol:"),
+    ("c-frames-quat-unnormed", FR, "s = 2.0 / n2", "s = 2.0"),
+    ("c-frames-use-mode", FR, "sign = -1 if use_mode_mirrored else 1", "sign = 1"),
+    # kinematics.contact_from_wheel
+    ("c-kin-omega-world-y", KI, "omega = wx * ex + wy * ey + wz * ez", "omega = wy"),
+    ("c-kin-reach-vertical", KI, "reach = (pz - road_height) / uz", "reach = pz - road_height"),
+    ("c-kin-yc-handed", KI, "ycx, ycy = -xcy, xcx", "ycx, ycy = xcy, -xcx"),
+    # transient step
+    ("c-tr-airborne-camber", TR, "st[S_U] = st[S_V_ALPHA] = st[S_V_GAMMA] = st[S_V_PHI] = 0.0",
+     "st[S_U] = st[S_V_ALPHA] = 0.0"),
+    ("c-tr-mcy", TR, "out[O_MCY] = my + rz * fx - rx * fz", "out[O_MCY] = my - rz * fx + rx * fz"),
+    ("c-tr-slide-mu", TR, "st[S_KAPPA_SLIDE] = res[11] * res[5] / res[9]",
+     "st[S_KAPPA_SLIDE] = res[12] * res[5] / res[9]"),
+    ("c-tr-rz-static", TR, "rx, ry, rz = 0.0, 0.0, -(c[UNLOADED_RADIUS] - fz / c[VERTICAL_STIFFNESS])",
+     "rx, ry, rz = 0.0, 0.0, -c[UNLOADED_RADIUS]"),
+    ("c-tr-re-unloaded", TR, "re = mf.rolling_radius(c, fz, omega, dpi)",
+     "re = c[UNLOADED_RADIUS]"),
+    ("c-tr-nl-prev-tan", TR, "prev = atan(st[S_V_ALPHA] / st[S_SIGMA_ALPHA])",
+     "prev = st[S_V_ALPHA] / st[S_SIGMA_ALPHA]"),
+    # magic_formula: combined slip and moments
+    ("c-mf-kk-square", MF, "kk = sq(Kxk / Kyap) * kappa * kappa", "kk = (Kxk / Kyap) * kappa * kappa"),
+    ("c-mf-rby3-sign", MF, "sq(c[RBY2] * (alpha - c[RBY3])))", "sq(c[RBY2] * (alpha + c[RBY3])))"),
+    ("c-mf-dvyk-mux", MF, "DVyk = (muy * Fz * (c[RVY1]", "DVyk = (mux * Fz * (c[RVY1]"),
+    ("c-mf-gxa0-shift", MF, "Gxa = Gxa / cos(Cxa * atan(b0 - Exa * (b0 - atan(b0))))",
+     "Gxa = Gxa / cos(Cxa * atan(b0))"),
+    ("c-mf-mz-arm-sign", MF, "+ Mzr + s_arm * Fx) * c[ON_Y]", "+ Mzr - s_arm * Fx) * c[ON_Y]"),
+    ("c-mf-mx-qsx3-sign", MF, "+ c[QSX3] * Fy / Fz0)", "- c[QSX3] * Fy / Fz0)"),
+    ("c-mf-svy0-smooth", MF, "SVy0 = Fz * (c[PVY1] + c[PVY2] * dfz) * c[LVY] * lmuy * smooth",
+     "SVy0 = Fz * (c[PVY1] + c[PVY2] * dfz) * c[LVY] * lmuy"),
+    ("c-mf-ppz1-sign", MF, "(1.0 - c[PPZ1] * dpi)", "(1.0 + c[PPZ1] * dpi)"),
 ]
+
+
+def _set_of(mid: str) -> str:
+    """The held-out set a mutant belongs to: A (session 1, first), B, C (session 2)."""
+    return {"b-": "B", "c-": "C"}.get(mid[:2], "A")
 
 
 def _copy_tree(dst: str) -> None:
@@ -233,7 +320,9 @@ def main() -> int:
     chosen = [m for m in MUTANTS if any(k in m[0] for k in keys)]
     if a.list:
         for mid, f, old, new in chosen:
-            print(f"{mid:22s} {f}: {old.strip()!r} -> {new.strip()!r}")
+            n_old = open(os.path.join(ROOT, f), encoding="utf-8").read().count(old)
+            mark = "" if n_old == 1 else f"  [n/a: text found {n_old} times]"
+            print(f"{mid:22s} {f}: {old.strip()!r} -> {new.strip()!r}{mark}")
         return 0
     base = tempfile.mkdtemp(prefix="tire_mutants_")
     if os.path.isdir(SHARED):
@@ -251,13 +340,17 @@ def main() -> int:
             print(f"the unmutated fast suite fails in the copy ({why}): fix that first")
             return 2
     caught = missed = na = 0
+    per_set: dict[str, list[int]] = {}      # set name -> [caught, missed]
+    not_applied: list[str] = []
     t0 = time.time()
     for mid, rel, old, new in chosen:
         path = os.path.join(tree, rel)
         text = open(path, encoding="utf-8").read()
         if text.count(old) != 1:
-            print(f"n/a     {mid:22s} (text found {text.count(old)} times: code changed)")
+            print(f"n/a     {mid:22s} (text found {text.count(old)} times: code changed)",
+                  flush=True)
             na += 1
+            not_applied.append(mid)
             continue
         stamp = os.stat(path).st_mtime_ns
         open(path, "w", encoding="utf-8").write(text.replace(old, new))
@@ -277,17 +370,24 @@ def main() -> int:
         finally:
             open(path, "w", encoding="utf-8").write(text)
             os.utime(path, ns=(stamp, stamp))
+        tally = per_set.setdefault(_set_of(mid), [0, 0])
         if ok:
             missed += 1
+            tally[1] += 1
             print(f"MISSED  {mid:22s} {rel}", flush=True)
         else:
             caught += 1
+            tally[0] += 1
             print(f"caught  {mid:22s} by {why} ({stage})", flush=True)
     shutil.rmtree(base, ignore_errors=True)
     n = caught + missed
     print(f"\n{caught}/{n} mutants caught ({100.0 * caught / max(n, 1):.1f} %), {na} not "
           f"applicable, {time.time() - t0:.0f} s")
-    return 0 if n and caught / n >= 0.95 else 1
+    for name, (c_, m_) in sorted(per_set.items()):
+        print(f"  set {name}: {c_}/{c_ + m_} caught ({100.0 * c_ / max(c_ + m_, 1):.1f} %)")
+    if not_applied:
+        print(f"NOT APPLIED (retarget them): {', '.join(not_applied)}")
+    return 0 if n and caught / n >= 0.95 and not not_applied else 1
 
 
 if __name__ == "__main__":
