@@ -51,8 +51,9 @@ BA, VE, NC = "tire_model/batch.py", "tire_model/vertical.py", "tire_model/node_c
 ROS_TESTS = ("tests/test_node.py", "tests/test_bag.py")
 JIT = False   # --jit: compile every mutant (minutes each); default: the same source as Python
 # the test files in the order they run: quick, independent-truth files first (the rest after)
-FIRST = ("tests/test_low_load.py", "tests/test_rig_reversing.py", "tests/test_oracle_extended.py", "tests/test_reversing.py",
-         "tests/test_physics_transient.py", "tests/test_hand_calcs.py", "tests/test_oracle.py")
+FIRST = ("tests/test_low_load.py", "tests/test_rig_reversing.py", "tests/test_oracle_extended.py",
+         "tests/test_reversing.py", "tests/test_physics_transient.py", "tests/test_hand_calcs.py",
+         "tests/test_oracle.py")
 ROS_AFFECTED = (GR, MS, NC)   # files whose mistakes the offline comparison cannot see
 SLOW = ("tests/test_transient.py::test_report_maneuvers_converge_in_dt",
         "tests/test_transient.py::test_standstill_with_noise_stays_bounded")
