@@ -98,6 +98,17 @@ def clip(x, lo, hi):
 
 
 @njit
+def shape_atan(bx, e):
+    """atan(B x - E (B x - atan(B x))), the argument of the Magic Formula's sine / cosine
+    ([P] 4.E9, 4.E19, 4.E51, 4.E59, 4.E73, 4.E80), from ``bx`` = B x and ``e`` = E. The
+    outer atan has the inner one's argument when E = 0 (often so for the combined-slip
+    E's): that value is reused, the same number for one libm call less."""
+    inner = atan(bx)
+    arg = bx - e * (bx - inner)
+    return inner if arg == bx and arg != 0.0 else atan(arg)   # (the sign of a 0 counts)
+
+
+@njit
 def kxk(c, Fz, dfz, dpi):
     """Longitudinal slip stiffness K_xk [N], [P] 4.E15 (pressure: MF 6.1)."""
     return (Fz * (c[PKX1] + c[PKX2] * dfz) * exp(c[PKX3] * dfz)
@@ -144,13 +155,15 @@ def mf_evaluate(c, fz, kappa, alpha, gamma, vx, omega, limits, reduce_slips, pre
 
     # ---- input limits and low-speed reductions [T] ------------------------------
     ax = abs(vx)
+    t_arg, t_in = NAN, NAN          # tan(t_arg) = t_in, when the reduction computed it
     if limits:
         lin = min(ax * c[INV_VXLOW], 1.0)                # linear ramp 0..1 below VXLOW
         # [T] 1 - W_vlow; exactly 1.0 where lin == 1, so skipped when no point is slow
         smooth = 0.5 * (1.0 - cos(PI * lin)) if lin < 1.0 else 1.0
         if reduce_slips:   # steady state only: kinematic slips are undefined at rest
             kappa = kappa * lin
-            alpha = alpha * min((1.0 + abs(tan(alpha))) * ax * c[INV_VXLOW], 1.0)
+            t_arg, t_in = alpha, tan(alpha)
+            alpha = alpha * min((1.0 + abs(t_in)) * ax * c[INV_VXLOW], 1.0)
         a_lim = clip(alpha, c[ALPMIN], c[ALPMAX])
         g_lim = clip(gamma, c[CAMMIN], c[CAMMAX])
         k_lim = clip(kappa, c[KPUMIN], c[KPUMAX])
@@ -163,6 +176,8 @@ def mf_evaluate(c, fz, kappa, alpha, gamma, vx, omega, limits, reduce_slips, pre
         Fz_mz = (u_fz > 0.0) * max(Fz, c[FZMIN])         # [T] Mz uses Fz >= FZMIN
     else:
         smooth, lowload, Fz, Fz_mz, flags = 1.0, 1.0, u_fz, u_fz, 0
+    # tan(alpha) once (the uses below square it: the sign of a zero does not matter)
+    tan_a = t_in if alpha == t_arg else tan(alpha)
     # Reversing (README "Driving backwards"): what acts like a steer angle or opposes
     # the travel turns with sgn(Vx): S_Hx, S_Vx, the ply-steer shift PHY1/PHY2 of S_Hy,
     # the trail (cos alpha' < 0) and D_r (4.E47). Camber thrust (PHY3, PVY3/PVY4, K_yg)
@@ -190,18 +205,18 @@ def mf_evaluate(c, fz, kappa, alpha, gamma, vx, omega, limits, reduce_slips, pre
             w = omega
             if isnan(w):
                 w = (vx + u_kappa * ax) / rolling_radius(c, u_fz, 0.0, dpi)
-            vcp = max(sqrt(vx * vx + sq(tan(alpha) * ax)), c[VXLOW])
+            vcp = max(sqrt(vx * vx + sq(tan_a * ax)), c[VXLOW])
             phi = (pt * vcp + (1.0 - eps_g) * w * sin(gamma)) / vcp
         else:
             phi = s * phi
         r0phi = c[UNLOADED_RADIUS] * phi
         Bxp = c[PDXP1] * (1.0 + c[PDXP2] * dfz) / sqrt(1.0 + sq(c[PDXP3] * kappa))  # 4.106
         zeta1 = 1.0 / sqrt(1.0 + sq(Bxp * r0phi))       # 4.105: cos(atan(.))
-        Byp = c[PDYP1] * (1.0 + c[PDYP2] * dfz) / sqrt(1.0 + sq(c[PDYP3] * tan(alpha)))
+        Byp = c[PDYP1] * (1.0 + c[PDYP2] * dfz) / sqrt(1.0 + sq(c[PDYP3] * tan_a))
         ar0 = abs(r0phi)
         zeta2 = 1.0 / sqrt(1.0 + sq(Byp * (ar0 + c[PDYP4] * sqrt(ar0))))  # 4.77-4.78
         zeta3 = 1.0 / sqrt(1.0 + sq(c[PKYP1] * r0phi * r0phi))            # 4.79
-    Vsy = tan(alpha) * ax                                   # 4.E3 (alpha* = alpha)
+    Vsy = tan_a * ax                                        # 4.E3 (alpha* = alpha)
     Vc = sqrt(vx * vx + Vsy * Vsy)
     cos_ap = vx / (Vc + EPS)                                # 4.E6, 4.E6a: cos(alpha')
     if c[LMUV] != 0.0:   # friction decaying with slip speed (otherwise exactly LMUX, LMUY)
@@ -232,7 +247,7 @@ def mf_evaluate(c, fz, kappa, alpha, gamma, vx, omega, limits, reduce_slips, pre
     Ex = min((c[PEX1] + c[PEX2] * dfz + c[PEX3] * dfz * dfz)
                  * (1.0 - c[PEX4] * sign(kx)) * c[LEX], 1.0)  # 4.E14, Ex <= 1
     bk = Bx * kx
-    Fx0 = Dx * sin(Cx * atan(bk - Ex * (bk - atan(bk)))) + SVx        # 4.E9
+    Fx0 = Dx * sin(Cx * shape_atan(bk, Ex)) + SVx               # 4.E9
 
     # ---- pure lateral force Fy0 [P] 4.E19-4.E30, MF 5.2 forms [A] ----------------
     Kya = kya(c, Fz, gy, dpi)                               # 4.E25 [A]
@@ -252,7 +267,7 @@ def mf_evaluate(c, fz, kappa, alpha, gamma, vx, omega, limits, reduce_slips, pre
             Ehp = min(c[PHYP4], 1.0)                     # 4.E87
             Bhp = Kyg0 / (1.0 - eps_g) / (Chp * Dhp * Kya0p)  # 4.E88-4.89
             bh = Bhp * r0phi
-            SHyp = Dhp * sin(Chp * atan(bh - Ehp * (bh - atan(bh))))        # 4.E80
+            SHyp = Dhp * sin(Chp * shape_atan(bh, Ehp))         # 4.E80
             zeta4 = 1.0 + SHyp - SVyg / Kyap                # 4.E84
             SHy = ((c[PHY1] + c[PHY2] * dfz) * c[LHY] * dirn + zeta4 - 1.0) * smooth
         else:
@@ -278,7 +293,7 @@ def mf_evaluate(c, fz, kappa, alpha, gamma, vx, omega, limits, reduce_slips, pre
                  * c[LEY], 1.0)                              # 4.E24, Ey <= 1
     By = Kya / (Cy * Dy + EPS * sgn1(Dy))                   # 4.E26
     ba = By * ay
-    Fy0 = Dy * sin(Cy * atan(ba - Ey * (ba - atan(ba)))) + SVy        # 4.E19
+    Fy0 = Dy * sin(Cy * shape_atan(ba, Ey)) + SVy               # 4.E19
 
     # ---- aligning torque ingredients [P] 4.E31-4.E47 -----------------------------
     SHf = SHy + SVy / Kyap                                  # 4.E38
@@ -325,9 +340,9 @@ def mf_evaluate(c, fz, kappa, alpha, gamma, vx, omega, limits, reduce_slips, pre
         SHxa = c[RHX1]                                       # 4.E57
         as_ = alpha + SHxa                                  # 4.E53
         b0, b1 = Bxa * SHxa, Bxa * as_
-        Gxa = cos(Cxa * atan(b1 - Exa * (b1 - atan(b1))))      # 4.E51
+        Gxa = cos(Cxa * shape_atan(b1, Exa))                    # 4.E51
         if c[RHX1] != 0.0:                                     # 4.E52: G_xa0 (1 if SHxa = 0)
-            Gxa = Gxa / cos(Cxa * atan(b0 - Exa * (b0 - atan(b0))))
+            Gxa = Gxa / cos(Cxa * shape_atan(b0, Exa))
         Fx = Gxa * Fx0                                      # 4.E50
         DVyk = (muy * Fz * (c[RVY1] + c[RVY2] * dfz + c[RVY3] * gy)
                 / sqrt(1.0 + sq(c[RVY4] * alpha)))        # 4.E67
@@ -341,19 +356,20 @@ def mf_evaluate(c, fz, kappa, alpha, gamma, vx, omega, limits, reduce_slips, pre
         SHyk = c[RHY1] + c[RHY2] * dfz                        # 4.E65
         ks = kappa + SHyk                                   # 4.E61
         b0, b1 = Byk * SHyk, Byk * ks
-        Gyk = cos(Cyk * atan(b1 - Eyk * (b1 - atan(b1))))      # 4.E59
+        Gyk = cos(Cyk * shape_atan(b1, Eyk))                    # 4.E59
         if c[RHY1] != 0.0 or c[RHY2] != 0.0:                    # 4.E60: G_yk0 (1 if SHyk = 0)
-            Gyk = Gyk / cos(Cyk * atan(b0 - Eyk * (b0 - atan(b0))))
+            Gyk = Gyk / cos(Cyk * shape_atan(b0, Eyk))
         Fy = Gyk * Fy0 + SVyk                               # 4.E58
         kk = sq(Kxk / Kyap) * kappa * kappa
         ar_eq = atan(sqrt(sq(tan(ar)) + kk)) * sign(ar)    # 4.E78
-        at_eq = atan(sqrt(sq(tan(at)) + kk)) * sign(at)    # 4.E77
+        tan_t = tan_a if at == alpha else tan(at)         # at = alpha when S_Ht = 0
+        at_eq = atan(sqrt(sq(tan_t) + kk)) * sign(at)      # 4.E77
         s_arm = (c[UNLOADED_RADIUS] * (c[SSZ1] + c[SSZ2] * (Fy / c[S_FZ0])
                                       + (c[SSZ3] + c[SSZ4] * dfz) * gz) * c[LS])  # 4.E76 [T]
     else:
         Fx, Fy, SVyk, ar_eq, at_eq, s_arm, Gyk = Fx0, Fy0, 0.0, ar, at, 0.0, 1.0
     bt = Bt * at_eq
-    t = (Dt * cos(Ct * atan(bt - Et * (bt - atan(bt)))) * cos_ap * smooth
+    t = (Dt * cos(Ct * shape_atan(bt, Et)) * cos_ap * smooth
          * c[TRAIL_LFZO])                                    # 4.E73, LFZO [T]
     if c[TURN_SLIP]:   # Cr = zeta7 (4.E46, 4.E103-4.E104)
         Mzp90 = Mzp_inf * (2.0 / PI) * atan(c[QCRP2] * c[UNLOADED_RADIUS] * abs(pt)) * Gyk
@@ -371,7 +387,7 @@ def mf_evaluate(c, fz, kappa, alpha, gamma, vx, omega, limits, reduce_slips, pre
         Dy0 = (c[PDY1] + c[PDY2] * dfz) * (1.0 + c[PPY3] * dpi + c[PPY4] * dpi * dpi) * lmuy * Fz
         Ey0 = min((c[PEY1] + c[PEY2] * dfz) * (1.0 - c[PEY3] * sign(ay0)) * c[LEY], 1.0)
         b0 = Kya0 / (Cy * Dy0 + EPS * sgn1(Dy0)) * ay0
-        Fy_prime = Gyk * (Dy0 * sin(Cy * atan(b0 - Ey0 * (b0 - atan(b0)))) + SVy0)
+        Fy_prime = Gyk * (Dy0 * sin(Cy * shape_atan(b0, Ey0)) + SVy0)
     else:       # MF 5.2 / PAC2002: F'y = Fy - S_Vyk [A]
         Fy_prime = Fy - SVyk
     Mz = (-t * Fy_prime * c[ON_Y] + Mzr + s_arm * Fx) * c[ON_Y]    # 4.E71
