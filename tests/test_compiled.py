@@ -181,3 +181,18 @@ def test_read_only_install_caches_in_the_user_dir(shared_tmp):
     assert math.isfinite(float(lines[2]))
     assert any(f.endswith(".nbi") for _, _, fs in os.walk(cache) for f in fs)
     assert not any("__pycache__" in d for d, _, _ in os.walk(install))
+
+
+def test_shape_atan_is_the_formula_to_the_bit():
+    """shape_atan reuses the inner atan when the outer argument equals it (E = 0): the same
+    value as atan(B x - E (B x - atan(B x))) written out, the sign of a zero, inf and NaN
+    included (compiled, as the Magic Formula calls it)."""
+    rng = np.random.default_rng(3)
+    bx = np.concatenate([rng.normal(0, 5, 2000), [0.0, -0.0, 1e-300, -1e-300, math.inf,
+                                                   -math.inf, math.nan, 1e300]])
+    for e in (0.0, -0.0, 0.5, -2.0, 1.0, math.nan):
+        for b in bx:
+            want = math.atan(b - e * (b - math.atan(b)))
+            got = mf.shape_atan(float(b), e)
+            assert (math.isnan(want) and math.isnan(got)) or (
+                want == got and math.copysign(1, want) == math.copysign(1, got)), (b, e)
