@@ -50,14 +50,85 @@ def _progress(label: str, done: int, total: int, shown: list) -> None:
 
 
 # --- replay ----------------------------------------------------------------------------------
+BATCH = 20000        # output messages handed to the writer at once
+
+
+def _read_inputs(reader, conns, batch: bool):
+    """(connection, log time, raw bytes) of the messages of ``conns`` in the reader's order.
+
+    ``batch``: read the mcap chunks in bulk (tire_model.ros.bag_fast.read_messages) when
+    the bag is one plain indexed mcap file whose message counts match its metadata; else,
+    and for sqlite3, message by message through rosbags (which also reports damage)."""
+    if batch and conns and reader.path and _storage_id(reader.path) == "mcap":
+        from . import bag_fast
+        files = [f for f in os.listdir(reader.path) if f.endswith(".mcap")]
+        got = bag_fast.read_messages(os.path.join(reader.path, files[0]),
+                                     [c.id for c in conns]) if len(files) == 1 else None
+        if got is not None:
+            buf, cids, times, starts, lengths = got
+            by_id = {c.id: c for c in conns}
+            counts = dict(zip(*np.unique(cids, return_counts=True)))
+            if all(int(counts.get(c.id, 0)) == c.msgcount for c in conns):
+                data = buf.tobytes()
+                return [(by_id[c], t, data[s:s + n]) for c, t, s, n in
+                        zip(cids.tolist(), times.tolist(), starts.tolist(), lengths.tolist())]
+    return [(c, t, bytes(raw)) for c, t, raw in reader.messages(connections=conns)]
+
+
+def _storage_id(bag: str) -> str | None:
+    info, _ = bag_storage.metadata(bag)
+    return info.get("storage_identifier")
+
+
+class _Outputs:
+    """Output messages collected and handed to the writer in batches (``batch``), or written
+    one by one (the per-message path, kept for comparison: bench/bench_replay.py)."""
+
+    def __init__(self, out, batch: bool):
+        self.out, self.batch = out, batch
+        self.conns, self.index = [], {}
+        self.which, self.times, self.raw = [], [], []
+        self.written = 0
+
+    def connection(self, key, conn) -> None:
+        self.index[key] = len(self.conns)
+        self.conns.append(conn)
+
+    def add(self, key, stamp: int, raw: bytes) -> None:
+        self.written += 1
+        if not self.batch:
+            self.out.write(self.conns[self.index[key]], stamp, raw)
+            return
+        self.which.append(self.index[key])
+        self.times.append(stamp)
+        self.raw.append(raw)
+        if len(self.raw) >= BATCH:
+            self.flush()
+
+    def flush(self) -> None:
+        if not self.raw:
+            return
+        lengths = np.fromiter(map(len, self.raw), dtype=np.int64, count=len(self.raw))
+        starts = np.zeros(len(lengths), dtype=np.int64)
+        np.cumsum(lengths[:-1], out=starts[1:])
+        data = np.frombuffer(b"".join(self.raw), dtype=np.uint8)
+        self.out.write_batch(self.conns, np.array(self.which, dtype=np.int64),
+                             np.array(self.times, dtype=np.int64), data, starts, lengths)
+        self.which, self.times, self.raw = [], [], []
+
+
 def replay(in_bag: str, cfg: NodeConfig, out_bag: str, storage: str = "mcap",
-           with_inputs: bool = False, progress: bool = True) -> dict:
+           with_inputs: bool = False, progress: bool = True, batch: bool = True) -> dict:
     """Run the node's model over the wheel states of ``in_bag``; write its outputs.
 
     The inputs go through :class:`~tire_model.ros.messages.MessagePath`, the node's own
     message path, fed in stamp order as the clock reaches them; ticks fall on multiples of
     1 / rate_hz from the first input stamp on, as a node on ``/clock`` sees them when the
     bag is played with ``tire-bag play --clock``. Returns counts and timings.
+
+    ``batch`` (default): the bag is read and written in bulk (chunks decoded at once,
+    outputs framed by one compiled call: tire_model.ros.bag_fast); ``batch=False`` reads
+    and writes message by message through rosbags. Both write the same messages.
     """
     tir = node_config.load_tires(cfg)
     path = MessagePath(cfg, tir)
@@ -86,9 +157,12 @@ def replay(in_bag: str, cfg: NodeConfig, out_bag: str, storage: str = "mcap",
     inputs = []       # (stamp, order, wheel, kind, decoded or raw)
     raw_inputs = []
     shown = [-5]
-    for i, (conn, logtime, raw) in enumerate(reader.messages(connections=conns)):
+    try:
+        messages = _read_inputs(reader, conns, batch)
+    finally:
+        reader.close()
+    for i, (conn, logtime, raw) in enumerate(messages):
         w, kind, prefix = topic_of[conn.topic]
-        raw = bytes(raw)
         if with_inputs:
             raw_inputs.append((conn.topic, conn.msgtype, logtime, raw))
         if kind == "state":
@@ -103,7 +177,7 @@ def replay(in_bag: str, cfg: NodeConfig, out_bag: str, storage: str = "mcap",
             inputs.append((stamp, i, w, kind, raw, prefix))
         if progress and total > 2000:
             _progress("tire-bag replay: read ", i + 1, total, shown)
-    reader.close()
+    del messages
     # inputs in stamp order, fed as their time comes (as they reach a node)
     inputs.sort(key=lambda x: (x[0], x[1]))
     prefix_of = {x[2]: x[5] for x in inputs if x[3] == "state"}
@@ -116,27 +190,27 @@ def replay(in_bag: str, cfg: NodeConfig, out_bag: str, storage: str = "mcap",
     ticks = range(t, last + 1, period)
     next_input = 0
     out = _writer(out_bag, storage)
-    written = 0
     ts = typestore()
     with out:
-        conn = {}
+        sink = _Outputs(out, batch)
         for w, prefix in prefix_of.items():
             for kind, msgtype in OUTPUTS.items():
-                conn[(w, kind)] = out.add_connection(f"{prefix}wheels/{w}/{kind}", msgtype,
-                                                     typestore=ts)
-        in_conn = {}
+                sink.connection((w, kind), out.add_connection(f"{prefix}wheels/{w}/{kind}",
+                                                              msgtype, typestore=ts))
         for topic, msgtype, logtime, raw in raw_inputs:
-            if topic not in in_conn:
-                in_conn[topic] = out.add_connection(topic, msgtype, typestore=ts)
-            out.write(in_conn[topic], logtime, raw)
+            if topic not in sink.index:
+                sink.connection(topic, out.add_connection(topic, msgtype, typestore=ts))
+            sink.add(topic, logtime, raw)
+        sink.flush()
+        sink.written = 0                 # "outputs" counts the model's messages
+        del raw_inputs
         shown = [-5]
+
         def write_outputs():
-            nonlocal written
             stamp = path.grid.model_ns
             for w, encoded in path.encoded_outputs():
                 for kind, raw in encoded.items():
-                    out.write(conn[(w, kind)], stamp, raw)
-                    written += 1
+                    sink.add((w, kind), stamp, raw)
         for k, now in enumerate(ticks):
             while next_input < len(inputs) and inputs[next_input][0] <= now:
                 _, _, w, kind, data, _ = inputs[next_input]
@@ -156,10 +230,11 @@ def replay(in_bag: str, cfg: NodeConfig, out_bag: str, storage: str = "mcap",
             if n <= 0:
                 continue
             write_outputs()
+        sink.flush()
     elapsed = time.perf_counter() - started
     rejected = sum(st.rejected_total for st in path.stats.values())
     return {"inputs": len(inputs), "rejected": rejected, "ticks": len(ticks),
-            "outputs": written, "seconds": elapsed,
+            "outputs": sink.written, "seconds": elapsed,
             "bag_seconds": (last - first) * 1e-9,
             "wheels": sorted(prefix_of),
             "rejected_by_kind": {w: dict(st.rejected) for w, st in path.stats.items()

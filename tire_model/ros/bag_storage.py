@@ -24,6 +24,7 @@ from pathlib import Path
 ROS_DISTRO = "jazzy"
 LIVE_FLUSH_S = 0.02       # a recording loses at most this much to a kill -9 (plus its queue)
 SQLITE_BATCH = 1000       # messages per sqlite3 transaction, at most
+CHUNK_BYTES = 2**20       # an mcap chunk closes at this size (as rosbags' writer does)
 
 
 class BagError(ValueError):
@@ -48,21 +49,64 @@ def jazzy_hash(msgtype: str) -> str | None:
 
 # --- writers ---------------------------------------------------------------------------------
 def _storage_classes():
-    from rosbags.rosbag2.storage_mcap import McapWriter
+    from collections import defaultdict
+    from io import BytesIO
+
+    from rosbags.rosbag2.storage_mcap import McapWriter, PendingChunk
     from rosbags.rosbag2.storage_sqlite3 import Sqlite3Writer
 
     class SafeMcap(McapWriter):
-        """Chunks with their CRC-32, flushed as they close; closed by age when live."""
+        """Chunks with their CRC-32, flushed as they close; closed by age when live.
+
+        Messages come one at a time (``write``, rosbags' record writer) or many at once
+        (``write_batch``: framed by one compiled call, tire_model.ros.bag_fast); a chunk's
+        message index is built from both.
+        """
         flush_s: float | None = None
 
         def __init__(self, *args, **kwargs):
             super().__init__(*args, **kwargs)
             self._opened, self._closing = None, False
+            self._batches = []        # (channel ids, log times, record offsets in the chunk)
 
         def write(self, connection, timestamp, data):
             if self._opened is None:
                 self._opened = time.monotonic()
             super().write(connection, timestamp, data)
+            self.flush_due()
+
+        def write_batch(self, cids, times, data, starts, lengths):
+            """Messages i = ``data[starts[i]:starts[i] + lengths[i]]`` of channels
+            ``cids[i]`` at log times ``times[i]`` (numpy arrays), in this order."""
+            from .bag_fast import MESSAGE_HEADER, frame_messages
+            import numpy as np
+            n = len(cids)
+            if not n:
+                return
+            if self._opened is None:
+                self._opened = time.monotonic()
+            out = np.empty(int(lengths.sum()) + MESSAGE_HEADER * n, dtype=np.uint8)
+            offsets = frame_messages(data, starts, lengths, cids, times, out)
+            ends = offsets + MESSAGE_HEADER + lengths
+            i = 0
+            while i < n:            # chunks of at most CHUNK_BYTES (one message at least)
+                room = CHUNK_BYTES - self.chunk.bio.tell()
+                j = max(i + 1, int(np.searchsorted(ends, offsets[i] + room, "right")))
+                base = self.chunk.bio.tell() - offsets[i]
+                self.chunk.bio.write(out[offsets[i]:ends[j - 1]].data)
+                self._batches.append((cids[i:j], times[i:j], offsets[i:j] + base))
+                lo, hi = int(times[i:j].min()), int(times[i:j].max())
+                self.chunk.message_start_time = min(lo, self.chunk.message_start_time)
+                self.chunk.message_end_time = max(hi, self.chunk.message_end_time)
+                self.message_start_time = min(lo, self.message_start_time)
+                self.message_end_time = max(hi, self.message_end_time)
+                if self.chunk.bio.tell() >= CHUNK_BYTES:
+                    self.close_chunk()
+                i = j
+            for cid, count in zip(*np.unique(cids, return_counts=True)):
+                self.channel_stats[int(cid)] += int(count)
+            if self._batches and self._opened is None:
+                self._opened = time.monotonic()
             self.flush_due()
 
         def flush_due(self, now: float | None = None) -> None:
@@ -71,15 +115,54 @@ def _storage_classes():
                 self.close_chunk()
 
         def close_chunk(self):
-            if not self.chunk.msgs and not self._closing:   # schemas/channels only: they
-                return                                       # go with the next messages
-            crc = crc32(self.chunk.bio.getbuffer())
-            start = self.bio.tell()
-            super().close_chunk()
-            end = self.bio.tell()
-            self.bio.seek(start + 33)     # opcode, length, start, end, uncompressed size
-            self.bio.write(struct.pack("<I", crc))
-            self.bio.seek(end)
+            """rosbags' chunk record, message indexes and chunk index, with the CRC-32."""
+            import numpy as np
+            if not self.chunk.msgs and not self._batches and not self._closing:
+                return                  # schemas/channels only: they go with the next messages
+            raw = self.chunk.bio.getbuffer()
+            crc = crc32(raw)
+            compressed = self.compressor(bytes(raw))
+            size = len(raw)
+            del raw
+            c = self.chunk
+            head = struct.pack("<QQQI", c.message_start_time, c.message_end_time, size, crc)
+            comp = self.compression.encode()
+            body = head + struct.pack("<I", len(comp)) + comp + \
+                struct.pack("<Q", len(compressed))
+            chunk_start = self.bio.tell()
+            self.bio.write(struct.pack("<BQ", 0x06, len(body) + len(compressed)))
+            self.bio.write(body)
+            self.bio.write(compressed)
+            chunk_end = self.bio.tell()
+            index = {}                  # channel id -> [(times, offsets)]
+            for cid, msgs in c.msgs.items():
+                a = np.array(msgs, dtype=np.uint64).reshape(-1, 2)
+                index.setdefault(cid, []).append((a[:, 0], a[:, 1]))
+            for cids, times, offsets in self._batches:
+                for cid in np.unique(cids):
+                    m = cids == cid
+                    index.setdefault(int(cid), []).append((times[m], offsets[m]))
+            offsets_of = []
+            for cid, parts in index.items():
+                t = np.concatenate([p[0] for p in parts]).astype(np.uint64)
+                o = np.concatenate([p[1] for p in parts]).astype(np.uint64)
+                order = np.lexsort((o, t))          # by log time (then file order)
+                entries = np.empty((len(t), 2), dtype="<u8")
+                entries[:, 0], entries[:, 1] = t[order], o[order]
+                offsets_of.append((cid, self.bio.tell()))
+                rec = struct.pack("<HI", cid, entries.nbytes) + entries.tobytes()
+                self.bio.write(struct.pack("<BQ", 0x07, len(rec)) + rec)
+            rec = BytesIO()
+            rec.write(struct.pack("<QQQQI", c.message_start_time, c.message_end_time,
+                                  chunk_start, chunk_end - chunk_start, len(offsets_of) * 10))
+            for cid, offset in offsets_of:
+                rec.write(struct.pack("<HQ", cid, offset))
+            rec.write(struct.pack("<Q", self.bio.tell() - chunk_end))
+            rec.write(struct.pack("<I", len(comp)) + comp)
+            rec.write(struct.pack("<QQ", len(compressed), size))
+            self.chunks.append(rec)
+            self.chunk = PendingChunk(2**63 - 1, 0, BytesIO(), defaultdict(list))
+            self._batches = []
             self.bio.flush()
             self._opened = None
 
@@ -118,6 +201,17 @@ def _storage_classes():
                     (now or time.monotonic()) - self._opened >= self.flush_s:
                 self._commit()
 
+        def write_batch(self, cids, times, data, starts, lengths):
+            """As SafeMcap.write_batch: one executemany per SQLITE_BATCH messages."""
+            view = memoryview(data)
+            rows = [(int(c), int(t), view[s:s + n]) for c, t, s, n in
+                    zip(cids.tolist(), times.tolist(), starts.tolist(), lengths.tolist())]
+            for k in range(0, len(rows), SQLITE_BATCH):
+                self.cursor.executemany(
+                    "INSERT INTO messages (topic_id, timestamp, data) VALUES(?, ?, ?)",
+                    rows[k:k + SQLITE_BATCH])
+                self._commit()
+
         def _commit(self):
             self.conn.commit()
             self._pending, self._opened = 0, None
@@ -131,7 +225,7 @@ def writer(path, storage: str = "mcap", live: bool = False):
     ``live``: a recording, flushed every LIVE_FLUSH_S seconds; call ``flush_due()`` when
     idle. ``metadata.yaml`` says ``ros_distro: jazzy``.
     """
-    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
     from rosbags.rosbag2.enums import CompressionFormat, CompressionMode
     if storage not in ("mcap", "sqlite3"):
         raise BagError(f"storage {storage!r}: 'mcap' or 'sqlite3'")
@@ -147,6 +241,24 @@ def writer(path, storage: str = "mcap", live: bool = False):
         def flush_due(self) -> None:
             if self.storage is not None:
                 self.storage.flush_due()
+
+        def write_batch(self, conns, which, times, data, starts, lengths) -> None:
+            """Many messages at once: message i (``data[starts[i]:starts[i] + lengths[i]]``,
+            a uint8 array) on connection ``conns[which[i]]`` at log time ``times[i]``."""
+            import numpy as np
+            if not len(which):
+                return
+            for c in conns:
+                if c not in self.connections:
+                    raise WriterError(f"Tried to write to unknown connection {c!r}.")
+            ids = np.array([c.id for c in conns], dtype=np.int64)[which]
+            times = np.asarray(times, dtype=np.int64)
+            self.storage.write_batch(ids, times, data, np.asarray(starts, dtype=np.int64),
+                                     np.asarray(lengths, dtype=np.int64))
+            for k, n in zip(*np.unique(which, return_counts=True)):
+                self.counts[conns[int(k)].id] += int(n)
+            self.min_timestamp = min(int(times.min()), self.min_timestamp)
+            self.max_timestamp = max(int(times.max()), self.max_timestamp)
 
         def close(self) -> None:
             super().close()
@@ -522,16 +634,29 @@ class Reader:
         return self._r.connections
 
     def messages(self, connections=()):
+        """(connection, log time, raw) of the chosen connections (all: ``()``).
+
+        A damaged chunk raises BagError; so does a read that ends with another number of
+        messages of a topic than the metadata says: rosbags takes the chunks, and their
+        time ranges, from the mcap summary, and a damaged summary would silently drop
+        messages."""
         it = self._r.messages(connections=connections)
+        seen: dict = {}
         while True:
             try:
                 item = next(it)
             except StopIteration:
-                return
+                break
             except Exception as exc:   # a damaged chunk: CRC, decompression, framing
                 raise BagError(f"{self.path}: damaged storage, stopped reading: "
                                f"{_why(exc)}") from None
+            seen[item[0].id] = seen.get(item[0].id, 0) + 1
             yield item
+        for c in connections or self.connections:
+            if seen.get(c.id, 0) != c.msgcount:
+                raise BagError(f"{self.path}: damaged storage: {c.topic} has {c.msgcount} "
+                               f"messages in metadata.yaml, the storage gave "
+                               f"{seen.get(c.id, 0)} (tire-bag check; tire-bag reindex)")
 
     def close(self):
         try:
