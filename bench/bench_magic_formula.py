@@ -21,14 +21,21 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from tire_model import magic_formula as mf, tire_properties  # noqa: E402
 
 
-def median_us(fn, args_list, repeat=7):
-    """Median over `repeat` runs of the mean time per call over args_list [us]."""
-    runs = []
+CPU = []    # (label, median process CPU time per call [us]): what the load distorts least
+
+
+def median_us(fn, args_list, repeat=7, label=None):
+    """Median over `repeat` runs of the mean wall-clock time per call over args_list [us];
+    the CPU time per call goes to CPU under ``label``."""
+    runs, cpu = [], []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         for a in args_list:
             fn(*a)
         runs.append((time.perf_counter() - t0) / len(args_list) * 1e6)
+        cpu.append((time.process_time() - c0) / len(args_list) * 1e6)
+    if label:
+        CPU.append((label, statistics.median(cpu)))
     return statistics.median(runs)
 
 
@@ -59,20 +66,22 @@ def main():
     t0 = time.perf_counter()
     mf.evaluate(c, *scalar_args[0])                         # compile, or load the cache
     first_s = time.perf_counter() - t0
-    ours_us = median_us(lambda *a: mf.evaluate(c, *a), scalar_args)
+    ours_us = median_us(lambda *a: mf.evaluate(c, *a), scalar_args, label="evaluate")
     nan, arr = float("nan"), c.array
     raw_us = median_us(lambda *a: mf.mf_evaluate(arr, *a, nan, 1.0, 1.0, nan, nan, nan),
-                       scalar_args)
+                       scalar_args, label="compiled function called directly")
     cr_one = commonroad_eval()
-    cr_us = median_us(cr_one, scalar_args)
+    cr_us = median_us(cr_one, scalar_args, label="commonroad Fx, Fy")
 
     mf.evaluate_array(c, *(x[:100_000] for x in pts))      # compile, start the threads
-    vec = []
+    vec, vec_cpu = [], []
     for _ in range(5):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         mf.evaluate_array(c, *pts)
         vec.append(n / (time.perf_counter() - t0))
+        vec_cpu.append((time.process_time() - c0) / n * 1e6)
     ours_vec = statistics.median(vec)
+    CPU.append(("evaluate_array, per point (all threads)", statistics.median(vec_cpu)))
     cr_vec = 1e6 / cr_us   # CommonRoad has no array path: a Python loop is all it offers
 
     print(f"first evaluate (compile or load from the cache): {first_s:.2f} s")
@@ -85,6 +94,12 @@ def main():
           f"({numba.get_num_threads()} threads)")
     print(f"  commonroad (scalar loop): {cr_vec / 1e6:.3f} M evaluations/s; "
           f"ratio ours / commonroad: {ours_vec / cr_vec:.1f}")
+    print("process CPU time per call (what the shared machine's load distorts least):")
+    for label, us in CPU:
+        print(f"  {label}: {us:.3f} us")
+    cpu_vec = CPU[-1][1]
+    print(f"  parallel use: {cpu_vec * ours_vec / 1e6:.2f} of {numba.get_num_threads()} threads "
+          f"busy; {1 / cpu_vec:.2f} M/s per busy thread")
     print(f"targets (issue 14): scalar <= 1.5 us and faster than commonroad: "
           f"{'met' if ours_us <= 1.5 and ours_us < cr_us else 'MISSED'}; "
           f"vectorized >= 10 M/s: {'met' if ours_vec >= 10e6 else 'MISSED'}")

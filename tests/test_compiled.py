@@ -191,7 +191,7 @@ def test_shape_atan_is_the_formula_to_the_bit():
     bx = np.concatenate([rng.normal(0, 5, 2000), [0.0, -0.0, 1e-300, -1e-300, math.inf,
                                                    -math.inf, math.nan, 1e300]])
     for e in (0.0, -0.0, 0.5, -2.0, 1.0, math.nan):
-        for b in bx:
+        for b in bx.tolist():
             want = math.atan(b - e * (b - math.atan(b)))
             got = mf.shape_atan(float(b), e)
             assert (math.isnan(want) and math.isnan(got)) or (
