@@ -40,11 +40,24 @@ def wait_line(lines, text, timeout):
     return False
 
 
+def cpu_s(pid: int) -> float:
+    """CPU seconds (user + system) a process has used so far."""
+    with open(f"/proc/{pid}/stat") as fh:
+        fields = fh.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--duration", type=float, default=60.0)
     ap.add_argument("--rate", type=float, default=1000.0)
     ap.add_argument("--storage", default="mcap", choices=("mcap", "sqlite3"))
+    ap.add_argument("--stall", type=float, default=0.0, metavar="S",
+                    help="fault injection: stop the recorder (SIGSTOP, all its threads) for S "
+                         "seconds, as a machine that does not schedule it would")
+    ap.add_argument("--stall-at", choices=("middle", "end"), default="middle",
+                    help="end: SIGINT arrives while the recorder is stopped, so it must "
+                         "write a backlog of S seconds after the signal")
     args = ap.parse_args()
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", PYTHONUNBUFFERED="1")
     py = sys.executable
@@ -73,9 +86,25 @@ def main() -> int:
         if not wait_line(rec_lines, "recording 16 topics", 30):
             time.sleep(3)
         t0 = time.time_ns()
-        time.sleep(args.duration)
+        cpu0 = {p: cpu_s(p.pid) for p in (rec, node, flood)}
+        w0 = time.monotonic()
+        if args.stall and args.stall_at == "middle":
+            time.sleep(args.duration / 2)
+            rec.send_signal(signal.SIGSTOP)
+            time.sleep(args.stall)
+            rec.send_signal(signal.SIGCONT)
+            time.sleep(max(0.0, args.duration / 2 - args.stall))
+        elif args.stall:
+            time.sleep(max(0.0, args.duration - args.stall))
+            rec.send_signal(signal.SIGSTOP)
+            time.sleep(args.stall)
+        else:
+            time.sleep(args.duration)
+        cpu = {p: (cpu_s(p.pid) - cpu0[p]) / (time.monotonic() - w0) for p in cpu0}
         t1 = time.time_ns()
         rec.send_signal(signal.SIGINT)
+        if args.stall and args.stall_at == "end":
+            rec.send_signal(signal.SIGCONT)
         rec.wait(120)
     finally:
         for p in (flood, node):
@@ -85,12 +114,13 @@ def main() -> int:
                 p.wait(30)
             except subprocess.TimeoutExpired:
                 p.kill()
-    print("".join(x for x in rec_lines if "received" in x or "DROPPED" in x or "nothing" in x))
+    print("".join(x for x in rec_lines if "received" in x or "DROPPED" in x or "nothing" in x
+                  or "LOST" in x))
     from rosbags.rosbag2 import Reader
     from tire_model.ros import bag_storage, cdr
     ts = bag_storage.typestore()
     sent = [int(x) for x in open(sent_file).read().split()]
-    want = [s for s in sent if t0 <= s <= t1 - 200_000_000]   # sent while recording
+    want = [s for s in sent if t0 <= s <= t1]     # sent while recording (before SIGINT)
     got_states, out_stamps = set(), {}
     with Reader(bag) as reader:
         for conn, _, raw in reader.messages():
@@ -102,12 +132,32 @@ def main() -> int:
     kept = sum(s in got_states for s in want)
     print(f"inputs: {kept} of {len(want)} wheel states sent while recording are in the bag "
           f"({len(want) - kept} lost)")
+    # where they were lost: per wheel (the publisher sends the wheels round-robin), as runs
+    # of consecutive messages, and when (seconds after the window opened)
+    for i, w in enumerate(WHEELS):
+        mine = sent[i::len(WHEELS)]
+        runs, run = [], None
+        for k, s in enumerate(mine):
+            if s in got_states:
+                run = None
+            elif run is None:
+                run = [k, k]
+                runs.append(run)
+            else:
+                run[1] = k
+        first = next((k for k, s in enumerate(mine) if s in got_states), None)
+        desc = ", ".join(f"{(mine[a] - t0) / 1e9:+.3f} s x{b - a + 1}" for a, b in runs[:12])
+        print(f"  {w}: sent {len(mine)}, in bag {sum(s in got_states for s in mine)}, first "
+              f"kept #{first}; lost runs (time after window start x count): {desc}"
+              + (f" ... ({len(runs)} runs)" if len(runs) > 12 else ""))
     period = int(round(1e9 / args.rate))
     for topic, st in sorted(out_stamps.items()):
         st = sorted(st)
         ticks = (st[-1] - st[0]) // period + 1 if st else 0
         print(f"{topic}: {len(st)} outputs over {ticks} ticks of the node's grid "
               f"({ticks - len(st)} ticks without an output: the node's or the recorder's)")
+    print(f"CPU while recording, in cores: record {cpu[rec]:.2f}, tire_node {cpu[node]:.2f}, "
+          f"publisher {cpu[flood]:.2f}; load average at the end {os.getloadavg()[0]:.1f}")
     print(f"machine shared; {args.duration:g} s at {args.rate:g} Hz, storage {args.storage}, "
           f"bag {bag}")
     return 0

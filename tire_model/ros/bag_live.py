@@ -14,7 +14,13 @@ from . import bag_files, bag_storage
 from .bag_storage import BagError
 
 NODE_TOPICS = re.compile(r"(^|/)wheels/[^/]+/(state|load|wrench|contact_wrench|slip)$")
-DEPTH = 1000      # messages a subscription of record holds while the writer is busy
+DEPTH = 1000      # messages a publisher of play holds for its subscribers
+# Messages a subscription of record holds while this process is busy (writing, compressing a
+# chunk, collecting garbage, or not scheduled): the middleware's own threads fill it without
+# Python, so it is the recorder's buffer. 10000 is 10 s of a 1 kHz topic; memory is taken only
+# as messages queue.
+RECORD_DEPTH = 10000
+FINAL_DRAIN_S = 30.0   # at most this long to write what was queued when recording stopped
 
 
 def _msg_class(msgtype: str):
@@ -46,7 +52,7 @@ def subscription_qos(infos):
     pubs = [i.qos_profile for i in infos]
     reliable = bool(pubs) and all(p.reliability == ReliabilityPolicy.RELIABLE for p in pubs)
     latched = bool(pubs) and all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in pubs)
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=DEPTH,
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=RECORD_DEPTH,
                       reliability=ReliabilityPolicy.RELIABLE if reliable
                       else ReliabilityPolicy.BEST_EFFORT,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL if latched
@@ -55,24 +61,43 @@ def subscription_qos(infos):
 
 class _Topic:
     __slots__ = ("name", "msgtype", "conn", "sub", "received", "written", "lost", "failed",
-                 "reliable", "publishers")
+                 "reliable", "publishers", "matched", "last_seq", "gaps", "seq_unchecked", "last_source", "left", "setup_gaps")
 
     def __init__(self, name, msgtype):
         self.name, self.msgtype = name, msgtype
         self.conn = self.sub = None
         self.received = self.written = self.lost = self.failed = 0
-        self.reliable, self.publishers = False, 0
+        self.reliable, self.publishers, self.matched = False, 0, 0
+        self.last_seq, self.gaps, self.seq_unchecked = None, 0, 0
+        self.setup_gaps = 0           # gaps before every topic was matched ("recording")
+        self.last_source = 0          # source timestamp of the newest message taken [ns]
+        self.left = False             # messages were left queued when recording stopped
+
+    def count_sequence(self, seq, publishers: int) -> None:
+        """Losses the middleware does not report: every DDS writer numbers its samples
+        1, 2, 3, ...; a gap between two received numbers of one writer is messages lost
+        on the way (a publisher's history overwritten before we acknowledged, or ours
+        overflowing). rclpy names no writer, so numbers are checked only while the topic
+        has one publisher; a number that goes back is a new writer (a restarted node)."""
+        if seq is None or publishers != 1:
+            self.last_seq = None
+            self.seq_unchecked += 1
+            return
+        if self.last_seq is not None and seq > self.last_seq + 1:
+            self.gaps += seq - self.last_seq - 1
+        self.last_seq = seq
 
 
-def _drain(t, cb, limit: int = 2000) -> None:
-    """Take up to ``limit`` queued messages of a subscription and hand each to ``cb``."""
+def _drain(t, cb, limit: int = 5000) -> int:
+    """Take up to ``limit`` queued messages of a subscription, hand each to ``cb``; how many."""
     sub = t.sub
     with sub.handle:
-        for _ in range(limit):
+        for n in range(limit):
             got = sub.handle.take_message(sub.msg_type, True)
             if got is None:
-                return
-            cb(got[0])
+                return n
+            cb(*got)
+    return limit
 
 
 def record(args) -> int:
@@ -104,8 +129,10 @@ def record(args) -> int:
             _say(f"tire-bag record: skipping {name} ({msgtype}): {exc}")
             return None
 
-        def cb(raw, t=t):
+        def cb(raw, info, t=t):
             t.received += 1
+            t.count_sequence(info.get("publication_sequence_number"), t.matched)
+            t.last_source = info.get("source_timestamp") or 0
             try:
                 writer.write(t.conn, time.time_ns(), raw)
                 t.written += 1
@@ -121,7 +148,7 @@ def record(args) -> int:
             cls, name, cb, qos, raw=True,
             event_callbacks=SubscriptionEventCallbacks(message_lost=lost))
         t.reliable = qos.reliability == ReliabilityPolicy.RELIABLE
-        t.publishers = len(infos)
+        t.publishers = t.matched = len(infos)
         _say(f"tire-bag record: {name} [{msgtype}] "
              f"{'reliable' if t.reliable else 'best effort'}, {len(infos)} publisher(s)")
         return t
@@ -142,10 +169,13 @@ def record(args) -> int:
                         continue            # subscribers only: no QoS to match yet
                     topics[name] = subscribe(name, types[0])
                 live = [t for t in topics.values() if t is not None]
-                if not ready and live and all(t.sub.get_publisher_count() >= t.publishers
-                                              for t in live) and \
+                for t in live:
+                    t.matched = t.sub.get_publisher_count()
+                if not ready and live and all(t.matched >= t.publishers for t in live) and \
                         (not wanted_fixed or wanted_fixed <= set(topics)):
                     ready = True
+                    for t in live:   # losses while subscriptions were still being matched
+                        t.setup_gaps, t.gaps, t.lost = max(t.gaps, t.lost), 0, 0
                     _say(f"tire-bag record: recording {len(live)} topics -> {args.out_bag}")
                 if started is None and (ready or now > deadline):
                     started = now
@@ -162,26 +192,41 @@ def record(args) -> int:
                 if t is not None:                  # one executor pass per message is 5x
                     _drain(t, cbs[t.name])         # slower, and fell behind under load
             writer.flush_due()
-        # SIGINT or the end: take what is already queued, then close (nothing is dropped)
-        drain_until = time.monotonic() + 0.5
-        while time.monotonic() < drain_until:
-            before = sum(t.received for t in topics.values() if t)
-            executor.spin_once(timeout_sec=0.02)
-            for t in topics.values():
-                if t is not None:
-                    _drain(t, cbs[t.name])
-            if sum(t.received for t in topics.values() if t) == before:
-                break
+        # SIGINT or the end: everything published before this moment is written. Under
+        # load the queues can hold seconds of messages (a fixed 0.5 s drain left 413 of
+        # 227908 inputs in them once): take each topic until it is empty or reaches a
+        # message its publisher sent after the stop.
+        stop_ns, behind = time.time_ns(), [t for t in topics.values() if t is not None]
+        give_up = time.monotonic() + FINAL_DRAIN_S
+        while behind and time.monotonic() < give_up:
+            executor.spin_once(timeout_sec=0.01)
+            behind = [t for t in behind
+                      if _drain(t, cbs[t.name], limit=500) and t.last_source < stop_ns]
+            writer.flush_due()
+        if behind:
+            _say(f"tire-bag record: WARNING: still behind on {len(behind)} topics after "
+                 f"{FINAL_DRAIN_S:g} s of draining: messages left in their queues")
+            for t in behind:
+                t.left = True
         node.destroy_node()
         rclpy.try_shutdown()
     live = [t for t in topics.values() if t is not None]
     for t in sorted(live, key=lambda t: t.name):
         _say(f"tire-bag record: {t.name}: received {t.received}, written {t.written}"
              + (f", LOST {t.lost} (reported by the middleware)" if t.lost else "")
-             + (f", {t.failed} write failures" if t.failed else ""))
+             + (f", LOST {t.gaps} (gaps in the publisher's sequence numbers)" if t.gaps
+                else "")
+             + (f", {t.failed} write failures" if t.failed else "")
+             + (", messages LEFT in its queue at the end" if t.left else "")
+             + (f" ({t.setup_gaps} lost while subscribing, before 'recording')"
+                if t.setup_gaps else "")
+             + (f" ({t.seq_unchecked} received while several publishers were matched: "
+                f"their losses are not counted)" if t.seq_unchecked else ""))
     received = sum(t.received for t in live)
     written = sum(t.written for t in live)
-    lost = sum(t.lost + t.failed for t in live)
+    # a message lost before we took it shows as a gap too; the middleware's count may
+    # include losses before the first message we saw
+    lost = sum(max(t.lost, t.gaps) + t.failed + t.left for t in live)
     _say(f"tire-bag record: {written} of {received} received messages written on {len(live)} "
          f"topics -> {args.out_bag}; "
          + ("nothing dropped" if not lost else f"{lost} messages DROPPED"))
