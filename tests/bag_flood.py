@@ -1,6 +1,7 @@
 """A publisher for the recording tests and bench/bench_record.py (run as a script).
 
     python -m tests.bag_flood STAMPS_FILE --topics N --rate HZ --duration S [--reliable]
+                              [--depth N]
 
 Publishes ``nav_msgs/Odometry`` wheel states on ``/wheels/w<i>/state`` (i < N) at HZ each,
 stamped with the wall clock, and on exit (SIGINT/SIGTERM or the end) writes every stamp it
@@ -22,6 +23,7 @@ def main() -> int:
     ap.add_argument("--duration", type=float, default=10.0)
     ap.add_argument("--reliable", action="store_true")
     ap.add_argument("--wait-subscribers", type=int, default=1)
+    ap.add_argument("--depth", type=int, default=1000, help="the publishers' KEEP_LAST depth")
     args = ap.parse_args()
     import rclpy
     from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -33,7 +35,7 @@ def main() -> int:
         signal.signal(sig, lambda *_: stop.append(1))
     from nav_msgs.msg import Odometry
     node = rclpy.create_node("bag_flood")
-    qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE if args.reliable
+    qos = QoSProfile(depth=args.depth, reliability=ReliabilityPolicy.RELIABLE if args.reliable
                      else ReliabilityPolicy.BEST_EFFORT)
     names = args.wheels.split(",") if args.wheels else [f"w{i}" for i in range(args.topics)]
     pubs = [node.create_publisher(Odometry, f"/wheels/{w}/state", qos) for w in names]

@@ -163,26 +163,44 @@ def test_live_node_recorded_equals_offline_replay(tmp_path, replayed):
     from .ros_harness import _domains, ros_env
     env = ros_env(next(_domains) % 200 + 1)
     py = sys.executable
+    stall = tmp_path / "stall"
+    node_env = dict(env, TIRE_GIL_STALL_FILE=str(stall), PYTHONPATH=os.pathsep.join(
+        [os.path.join(ROOT, "tests", "gil_stall")] + [p for p in [env.get("PYTHONPATH")] if p]))
     node = subprocess.Popen([py, "-m", "tire_model.ros.node", "--ros-args", "--params-file",
                              tire_properties.shipped_file("car4.yaml"), "-p", "use_sim_time:=true",
-                             "-p", "input_reliability:=reliable"], env=env,
+                             "-p", "input_reliability:=reliable"], env=node_env,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     recorded = str(tmp_path / "recorded")
     rec = subprocess.Popen([py, "-m", "tire_model.cli.bag", "record", recorded, "--topics",
                             *OUTPUT_TOPICS, "--discovery", "20"], env=env,
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     rec_lines, rec_thread = _start_collecting(rec)
+    play = None
     try:
         _wait_for_line(rec_lines, "tire-bag record: recording 6 topics", 60, rec)
-        # half speed: the machine is shared; when other processes starve tire_node for
-        # longer than the playback runs ahead of /clock (--clock-lead), inputs reach it late
-        play = subprocess.run([py, "-m", "tire_model.cli.bag", "play", GOLDEN, "--clock",
-                               "--rate", "0.5", "--topics", *INPUT_TOPICS,
-                               "--discovery", "30"], env=env,
-                              capture_output=True, text=True, timeout=120)
-        assert play.returncode == 0, play.stderr
-        assert "/wheels/front_left/state -> tire_node" in play.stderr
+        # Full speed (the default rate 1.0), and tire_node's Python stopped for 0.5 s in the
+        # middle (tests/gil_stall; its middleware threads keep receiving and acknowledging),
+        # as a loaded machine may leave it: without play's handshake 121 of 4806 outputs
+        # differed (up to 0.22 N m); with it the node stays within one clock step of /clock,
+        # so every input is in before the tick that needs it.
+        play = subprocess.Popen([py, "-m", "tire_model.cli.bag", "play", GOLDEN, "--clock",
+                                 "--topics", *INPUT_TOPICS, "--discovery", "30"], env=env,
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        play_lines, play_thread = _start_collecting(play)
+        _wait_for_line(play_lines, "/wheels/front_right/state -> tire_node", 60, play)
+        time.sleep(3.0)                      # into the 8.1 s of playback
+        stall.write_text("0.5")
+        assert play.wait(timeout=120) == 0, "".join(play_lines)
+        play_thread.join(10)
+        play_out = "".join(play_lines)
+        assert "handshake on /wheels/front_left/wrench, /wheels/front_right/wrench: 801 " \
+               "clock steps" in play_out, play_out
+        assert "WARNING" not in play_out, play_out
+        assert (tmp_path / "stall.done").exists()          # the node was stalled
+        print("".join(play_lines[-2:]).strip())     # waits and rate achieved (pytest -s)
     finally:
+        if play is not None and play.poll() is None:
+            play.kill()
         rec.send_signal(signal.SIGINT)
         rec.wait(timeout=30)
         rec_thread.join(10)

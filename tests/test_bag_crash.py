@@ -5,6 +5,7 @@ every stamp it sent; the recording is read back with rosbags, a reader that is n
 """
 import os
 import random
+import re
 import signal
 import subprocess
 import sys
@@ -85,3 +86,52 @@ def test_sigint_loses_nothing(tmp_path):
     got = set(_recorded_stamps(bag))
     assert all(s in got for s in sent), f"{sum(s not in got for s in sent)} lost\n{log}"
     assert "nothing dropped" in log
+
+
+def test_record_counts_what_a_stall_lost(tmp_path):
+    """A recorder stopped (SIGSTOP) for 1.5 s behind a reliable publisher that keeps 20
+    messages loses what that publisher overwrote: record must say so, exactly (the truth is
+    the publisher's own list of what it sent), and exit 1."""
+    env = ros_env(next(_domains) % 200 + 1)
+    bag, stamps_file = str(tmp_path / "rec"), str(tmp_path / "sent.txt")
+    rec = subprocess.Popen([sys.executable, "-m", "tire_model.cli.bag", "record", bag,
+                            "--topics", TOPICS[0], "--discovery", "30"],
+                           env=env, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                           text=True)
+    rec_lines, rec_thread = _start_collecting(rec)
+    flood = subprocess.Popen([sys.executable, "-m", "tests.bag_flood", stamps_file,
+                              "--topics", "1", "--rate", "1000", "--duration", "20",
+                              "--reliable", "--depth", "20"], env=env, cwd=ROOT,
+                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    flood_lines, flood_thread = _start_collecting(flood)
+    try:
+        _wait_for_line(rec_lines, "tire-bag record: recording 1 topics", 60, rec)
+        _wait_for_line(flood_lines, "flood: publishing", 60, flood)
+        time.sleep(1.0)
+        rec.send_signal(signal.SIGSTOP)
+        time.sleep(1.5)      # longer than shared memory holds for it (about 500 messages)
+        rec.send_signal(signal.SIGCONT)
+        time.sleep(1.0)
+        rec.send_signal(signal.SIGINT)
+        rec.wait(60)
+        flood.send_signal(signal.SIGINT)
+        flood.wait(30)
+    finally:
+        for p in (rec, flood):
+            if p.poll() is None:
+                p.kill()
+        rec_thread.join(5)
+        flood_thread.join(5)
+    log = "".join(rec_lines)
+    sent = [int(x) for x in open(stamps_file).read().split()]
+    got = set(_recorded_stamps(bag))
+    idx = [i for i, s in enumerate(sent) if s in got]
+    missing = sum(s not in got for s in sent[idx[0]:idx[-1] + 1])
+    gaps = re.search(r"LOST (\d+) \(gaps in the publisher's sequence numbers\)", log)
+    setup = re.search(r"\((\d+) lost while subscribing", log)
+    counted = (int(gaps.group(1)) if gaps else 0) + (int(setup.group(1)) if setup else 0)
+    print(f"stall 1.5 s: {missing} of {idx[-1] - idx[0] + 1} messages lost, record counted "
+          f"{counted}")
+    assert missing > 100, log                 # the stall did lose messages
+    assert counted == missing, log
+    assert rec.returncode == 1 and "messages DROPPED" in log, log

@@ -3,6 +3,7 @@
     tire-bag record OUT_BAG [--topics T ...] [--duration S] [--storage mcap|sqlite3]
     tire-bag replay IN_BAG --config YAML --out OUT_BAG [--storage ...] [--with-inputs]
     tire-bag play IN_BAG [--clock] [--rate X] [--topics T ...] [--wait-for NODE ...]
+                  [--no-handshake]
     tire-bag compare A B [--topics T ...] [--atol X] [--rtol X] [--allow-missing] [--plot PNG]
     tire-bag check BAG
     tire-bag info BAG
@@ -167,6 +168,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--clock-lead", type=float, default=0.1, metavar="S",
                    help="with --clock: messages go out S seconds of bag time before /clock "
                    "reaches their log time (default 0.1)")
+    p.add_argument("--no-handshake", action="store_true",
+                   help="with --clock: do not wait for the node's outputs of a clock step "
+                   "before the next (the node may fall behind and take inputs late)")
     p.add_argument("--topics", nargs="+", help="only these topics")
     p.add_argument("--wait-for", nargs="+", default=["tire_node"], metavar="NODE",
                    help="nodes whose subscriptions must be matched before playing (name, or "

@@ -6,6 +6,7 @@ import importlib
 import os
 import re
 import signal
+import struct
 import sys
 import tempfile
 import time
@@ -296,6 +297,94 @@ def wait_for_subscribers(node, pubs: dict, clock, names, timeout: float, stop, s
         spin(0.05)
 
 
+HANDSHAKE_FIRST_S = 10.0   # the node's first output (its first publications are slow)
+HANDSHAKE_S = 2.0          # any later step
+
+
+def _stamp_ns(raw: bytes) -> int:
+    """header.stamp of a serialized stamped message (CDR: 4-byte encapsulation header,
+    then int32 sec, uint32 nanosec)."""
+    sec, nsec = struct.unpack_from("<iI" if raw[1] & 1 else ">iI", raw, 4)
+    return sec * 1_000_000_000 + nsec
+
+
+class _Progress:
+    """The node's progress on the bag's clock, from the stamps of its outputs: play's
+    handshake. It watches ``wheels/<w>/wrench`` of every wheel whose state is played (the
+    node publishes all of a tick's outputs after advancing the model to it)."""
+
+    def __init__(self, node, pubs):
+        from geometry_msgs.msg import WrenchStamped
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        qos = QoSProfile(depth=DEPTH, reliability=ReliabilityPolicy.RELIABLE)
+        self.topics = sorted(m.string[:m.start(2)] + "wrench" for m in
+                             (re.search(r"(^|/)wheels/[^/]+/(state)$", t) for t in pubs) if m)
+        self.node = node
+        self.subs = [node.create_subscription(WrenchStamped, t, lambda m: None, qos, raw=True)
+                     for t in self.topics]
+        self.latest = [None] * len(self.subs)
+        self.waits = self.timeouts = 0
+        self.waited_s = 0.0
+        self.off = not self.subs
+
+    def match(self, timeout: float, stop, spin) -> None:
+        """Wait until each watched topic's publishers are matched; a topic without one is
+        not watched (said so)."""
+        deadline = time.monotonic() + timeout
+        while not stop and time.monotonic() < deadline:
+            counts = [(s.get_publisher_count(),
+                       len(self.node.get_publishers_info_by_topic(s.topic_name)))
+                      for s in self.subs]
+            if all(0 < have >= seen for have, seen in counts):
+                break
+            spin(0.05)
+        keep = [i for i, s in enumerate(self.subs) if s.get_publisher_count()]
+        for i in set(range(len(self.subs))) - set(keep):
+            _say(f"tire-bag play: handshake: no publisher of {self.topics[i]}, not waited for")
+        self.subs = [self.subs[i] for i in keep]
+        self.topics = [self.topics[i] for i in keep]
+        self.latest = [None] * len(self.subs)
+        self.off = not self.subs
+
+    def _poll(self) -> None:
+        for i, sub in enumerate(self.subs):
+            with sub.handle:
+                while (got := sub.handle.take_message(sub.msg_type, True)) is not None:
+                    self.latest[i] = max(self.latest[i] or 0, _stamp_ns(got[0]))
+
+    def wait(self, t_ns: int, stop) -> None:
+        """Until every watched topic has an output stamped at or after ``t_ns``. A node
+        that does not answer within the timeout (its ticks are not on the bag's clock
+        steps, or it publishes nothing) turns the handshake off, with a warning."""
+        if self.off:
+            return
+        first = any(x is None for x in self.latest)
+        begin = time.monotonic()
+        deadline = begin + (HANDSHAKE_FIRST_S if first else HANDSHAKE_S)
+        self.waits += 1
+        while not stop:
+            self._poll()
+            if all(x is not None and x >= t_ns for x in self.latest):
+                self.waited_s += time.monotonic() - begin
+                return
+            if time.monotonic() > deadline:
+                self.timeouts += 1
+                self.off = True
+                _say(f"tire-bag play: WARNING: no output of the node stamped "
+                     f"{t_ns * 1e-9:.3f} s on {', '.join(self.topics)} within "
+                     f"{deadline - begin:g} s: handshake off, the node may now fall behind "
+                     f"(--no-handshake to play without it)")
+                return
+            time.sleep(0.0002)
+
+    def summary(self) -> list[str]:
+        if not self.subs:
+            return ["handshake: no wheel state played, no output to wait for"]
+        return [f"handshake on {', '.join(self.topics)}: {self.waits} clock steps, "
+                f"{self.waited_s:.2f} s waiting for the node"
+                + (", TURNED OFF by a timeout" if self.timeouts else "")]
+
+
 def play(args) -> int:
     reader = bag_files._reader(args.in_bag)
     conns = [c for c in reader.connections
@@ -324,6 +413,7 @@ def play(args) -> int:
     pubs = {c.topic: node.create_publisher(_msg_class(c.msgtype), c.topic, qos) for c in conns}
     clock = node.create_publisher(Clock, "/clock", qos) if args.clock else None
     names = [] if args.no_wait else list(args.wait_for)
+    progress = _Progress(node, pubs) if clock is not None and not args.no_handshake else None
     problem = wait_for_subscribers(node, pubs, clock, names, args.discovery, stop,
                                    lambda s: rclpy.spin_once(node, timeout_sec=s))
     if problem:
@@ -335,14 +425,18 @@ def play(args) -> int:
     for topic in sorted(pubs):
         subs = [i.node_name for i in node.get_subscriptions_info_by_topic(topic)]
         _say(f"tire-bag play: {topic} -> {', '.join(subs) or 'no subscriber'}")
+    if progress is not None:
+        progress.match(args.discovery, stop, lambda s: rclpy.spin_once(node, timeout_sec=s))
     time.sleep(0.3)       # matched here; let the other side's reader finish matching us too
     # What goes out when: the messages at their log time, and with --clock each distinct log
-    # time T as /clock = T at T + clock_lead, after that time's messages (sorted after them).
+    # time T as /clock = T at T + clock_lead. With a lead, /clock goes before the messages of
+    # its own wall instant (theirs are stamped clock_lead later), so that the acknowledgements
+    # it waits for are of messages sent at least one step before; without, after them.
     events = [(t, 0, topic, raw) for topic, t, raw in messages]
+    lead = int(args.clock_lead * 1e9) if clock is not None else 0
     if clock is not None:
-        lead = int(args.clock_lead * 1e9)
         events += [(t + lead, 1, None, t) for t in sorted({t for _, t, _ in messages})]
-        events.sort(key=lambda e: (e[0], e[1]))
+        events.sort(key=lambda e: (e[0], -e[1] if lead > 0 else e[1]))
     t0, start = events[0][0], time.monotonic()
 
     def publish_clock(t_ns):
@@ -360,20 +454,28 @@ def play(args) -> int:
         if wait > 0:
             time.sleep(wait)
         if is_clock:
-            # The clock reaches a time only after every reliable subscriber acknowledged
-            # the messages sent so far, and --clock-lead later: DDS keeps no order between
-            # topics (on a loaded machine /clock overtook wheel states by 40 ms), so
-            # "published before" is not enough for a node never to step past an input.
+            # /clock reaches T only when
+            # - every reliable subscriber has acknowledged the messages sent so far (they
+            #   are in its middleware queue: DDS keeps no order between topics, and /clock
+            #   overtook wheel states by 40 ms on a loaded machine), and
+            # - (handshake) the node has published its outputs for the previous clock step:
+            #   it is never more than one step behind, so its depth-1 /clock queue never
+            #   skips a step and its input queue never overflows, however it is scheduled.
             for name in sent:
                 if not pubs[name].wait_for_all_acked(ack_timeout):
                     unacked += 1
             sent.clear()
+            if progress is not None and last_clock is not None:
+                progress.wait(last_clock, stop)
             publish_clock(payload)
             last_clock = payload
         else:
             pubs[topic].publish(payload)
             sent.add(topic)
             n += 1
+    if progress is not None and last_clock is not None and not stop:
+        progress.wait(last_clock, stop)        # the node served the last step too
+    played_s = time.monotonic() - start
     if last_clock is not None and not stop:
         for _ in range(20):          # /clock is taken best effort: say the end again
             time.sleep(0.05)
@@ -383,5 +485,11 @@ def play(args) -> int:
     if unacked:
         _say(f"tire-bag play: WARNING: {unacked} times a subscriber did not acknowledge within "
              f"{ACK_TIMEOUT_S:g} s before the clock moved on: inputs may have arrived late")
-    _say(f"tire-bag play: {n} messages from {args.in_bag}")
+    if progress is not None:
+        for line in progress.summary():
+            _say(f"tire-bag play: {line}")
+    span = (events[-1][0] - t0) * 1e-9
+    _say(f"tire-bag play: {n} messages from {args.in_bag}, {span:.2f} s of bag time in "
+         f"{played_s:.2f} s (rate {span / played_s if played_s > 0 else float('inf'):.2f}, "
+         f"asked {args.rate:g})")
     return 0
