@@ -89,3 +89,60 @@ def test_wrench_stamped_decodes_like_rclpy():
         assert force == (f.x, f.y, f.z) and torque == (t.x, t.y, t.z)
     with pytest.raises(cdr.CdrError):
         cdr.decode_wrench_stamped(serialize_message(m)[:30])
+
+
+def test_fixed_odometry_layout_reads_what_rclpy_wrote():
+    """The node's fast path: for its own frame names, the stamp and the 49 doubles from the
+    pose on equal rclpy's fields; any other layout is left to the full decoder (None)."""
+    rng = random.Random(11)
+    for frame, child in (("odom", "front_left"), ("o", "w"), ("world_frame_x", "rear_right_1")):
+        layout = cdr.OdometryLayout(frame, child)
+        for _ in range(50):
+            m = Odometry()
+            m.header.stamp.sec, m.header.stamp.nanosec = rng.randint(-5, 2**31 - 1), rng.randint(0, 999999999)
+            m.header.frame_id, m.child_frame_id = frame, child
+            p, q = m.pose.pose.position, m.pose.pose.orientation
+            p.x, p.y, p.z = (rng.uniform(-1e3, 1e3) for _ in range(3))
+            q.x, q.y, q.z, q.w = (rng.uniform(-1, 1) for _ in range(4))
+            m.pose.covariance = [rng.random() for _ in range(36)]
+            t = m.twist.twist
+            t.linear.x, t.linear.y, t.linear.z = (rng.uniform(-50, 50) for _ in range(3))
+            t.angular.x, t.angular.y, t.angular.z = (rng.uniform(-200, 200) for _ in range(3))
+            stamp, v = layout.read(serialize_message(m))
+            assert stamp == m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
+            assert list(v[:7]) == [p.x, p.y, p.z, q.x, q.y, q.z, q.w]
+            assert list(v[7:43]) == list(m.pose.covariance)
+            assert list(v[43:]) == [t.linear.x, t.linear.y, t.linear.z,
+                                    t.angular.x, t.angular.y, t.angular.z]
+            for other in ((frame + "x", child), (frame, child[:-1] + "Z"), (frame, child + "_")):
+                m.header.frame_id, m.child_frame_id = other
+                assert layout.read(serialize_message(m)) is None, other
+            m.header.frame_id, m.child_frame_id = frame, child
+            raw = serialize_message(m)
+            assert layout.read(raw[:-1]) is None
+            assert layout.read(b"\x00\x00" + raw[2:]) is None        # big-endian header
+
+
+def test_output_encoder_messages_decode_as_rclpy_messages():
+    """One buffer for every wheel's three messages: each decodes with rclpy to the stamp,
+    frame and values written, for any subset of wheels, and keeps the others as they were."""
+    frames = [("front_left", "front_left_contact"), ("rr", "rr_contact"), ("w3", "w3_contact")]
+    enc = cdr.OutputEncoder(frames, "t,a,b", 3)
+    rng = random.Random(3)
+    values = [[rng.uniform(-1e4, 1e4) for _ in range(15)] for _ in frames]
+    import numpy as np
+    enc.encode(np.array(values), np.array([0, 1, 2]), 1_700_000_000_123_456_789)
+    enc.encode(np.array(values) * 2.0, np.array([1]), -3_000_000_001)    # only wheel 1 again
+    for i, (frame, contact) in enumerate(frames):
+        scale, stamp = (2.0, -3_000_000_001) if i == 1 else (1.0, 1_700_000_000_123_456_789)
+        v = [x * scale for x in values[i]]
+        sec, nsec = divmod(stamp, 10**9)
+        for kind, name, data in ((0, frame, v[0:6]), (1, contact, v[6:12])):
+            m = deserialize_message(enc.message(i, kind), WrenchStamped)
+            assert (m.header.stamp.sec, m.header.stamp.nanosec) == (sec, nsec)
+            assert m.header.frame_id == name
+            w = m.wrench
+            assert [w.force.x, w.force.y, w.force.z, w.torque.x, w.torque.y, w.torque.z] == data
+        m = deserialize_message(enc.message(i, 2), Float64MultiArray)
+        assert m.layout.dim[0].label == "t,a,b" and m.layout.dim[0].size == 3
+        assert list(m.data) == v[12:15]

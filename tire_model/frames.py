@@ -17,6 +17,8 @@ Magic Formula is evaluated with -alpha, -gamma (and -spin slip) and Fy, Mx, Mz c
 """
 from __future__ import annotations
 
+from .jit import njit
+
 SIDES = ("left", "right")
 
 
@@ -45,22 +47,35 @@ def tire_side_sign(params, mounted_side: str | None, use_mode: int | None = None
     return side_sign(params.tyreside, mounted_side, mirrored)
 
 
+def quat_rows(x: float, y: float, z: float, w: float):
+    """(squared norm, 3x3 rotation as nested tuples of rows) of a quaternion, normalised
+    (no check: :func:`quat_to_matrix` checks the norm)."""
+    n2 = x * x + y * y + z * z + w * w
+    s = 2.0 / n2 if n2 != 0.0 else 0.0        # a zero quaternion is refused by the check
+    xx, yy, zz = x * x * s, y * y * s, z * z * s
+    xy, xz, yz = x * y * s, x * z * s, y * z * s
+    wx, wy, wz = w * x * s, w * y * s, w * z * s
+    return n2, ((1.0 - yy - zz, xy - wz, xz + wy),
+                (xy + wz, 1.0 - xx - zz, yz - wx),
+                (xz - wy, yz + wx, 1.0 - xx - yy))
+
+
+def quat_is_unit(n2: float, tol: float = 1e-3) -> bool:
+    """A squared quaternion norm within ``tol`` of 1 (messages carry rounding error; NaN is
+    not)."""
+    return abs(n2 - 1.0) <= 2.0 * tol
+
+
 def quat_to_matrix(x: float, y: float, z: float, w: float, tol: float = 1e-3):
     """3x3 rotation (nested tuples, rows) of a unit quaternion; ValueError if not unit.
 
     ``tol`` is the accepted deviation of the norm from 1 (messages carry rounding error);
     within it the quaternion is normalised.
     """
-    n2 = x * x + y * y + z * z + w * w
-    if not abs(n2 - 1.0) <= 2.0 * tol:          # also catches NaN
+    n2, R = quat_rows(x, y, z, w)
+    if not quat_is_unit(n2, tol):
         raise ValueError(f"orientation quaternion has norm {n2 ** 0.5:.6g}, not 1")
-    s = 2.0 / n2
-    xx, yy, zz = x * x * s, y * y * s, z * z * s
-    xy, xz, yz = x * y * s, x * z * s, y * z * s
-    wx, wy, wz = w * x * s, w * y * s, w * z * s
-    return ((1.0 - yy - zz, xy - wz, xz + wy),
-            (xy + wz, 1.0 - xx - zz, yz - wx),
-            (xz - wy, yz + wx, 1.0 - xx - yy))
+    return R
 
 
 def rotate(R, v):
@@ -75,3 +90,11 @@ def rotate_t(R, v):
     return (R[0][0] * v[0] + R[1][0] * v[1] + R[2][0] * v[2],
             R[0][1] * v[0] + R[1][1] * v[1] + R[2][1] * v[2],
             R[0][2] * v[0] + R[1][2] * v[1] + R[2][2] * v[2])
+
+
+# The same functions compiled, for the compiled wheel-state and output paths (tire_grid);
+# Python callers keep the plain functions, which are faster to call for one vector.
+quat_rows_c = njit(quat_rows)
+quat_is_unit_c = njit(quat_is_unit)
+rotate_c = njit(rotate)
+rotate_t_c = njit(rotate_t)

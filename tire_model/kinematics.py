@@ -66,20 +66,19 @@ def spin_slip_rate_term(vx: float, omega: float, gamma: float, yaw_rate: float,
     return -sign * (yaw_rate - (1.0 - eps_gamma) * omega * math.sin(gamma))
 
 
-def contact_from_wheel(position, rotation, velocity, angular_velocity, unloaded_radius: float,
-                       road_height: float = 0.0) -> ContactState:
-    """Contact kinematics of a wheel over the flat road.
+def contact_values(px, py, pz, ex, ey, ez, vx_w, vy_w, vz_w, wx, wy, wz,
+                   unloaded_radius: float, road_height: float):
+    """Contact kinematics of a wheel over the flat road, as plain floats (compiled as
+    :data:`contact_values_c` for the wheel-state path; :func:`contact_from_wheel` wraps it).
 
-    ``position`` [m], ``velocity`` [m/s], ``angular_velocity`` [rad/s]: 3-vectors in the
-    world frame; ``rotation``: 3x3 world-from-wheel rotation (columns = wheel axes).
-    The contact frame: x = wheel heading projected on the road (spin axis x road normal),
-    z = road normal, y = z x x (report figure 1; ISO-W). Plain float arithmetic: this runs
-    per wheel and substep, where numpy's small-array overhead would cost ten times more.
+    ``p*`` wheel-centre position [m], ``e*`` the spin axis (wheel y, unit), ``v*_w``
+    wheel-centre velocity [m/s], ``w*`` angular velocity of the wheel body [rad/s], all in
+    the world frame. Returns (V_x, V_y, omega, gamma, yaw_rate, penetration,
+    penetration_rate, x_c x, x_c y, r_x, r_y, r_z): the ContactState numbers, the contact
+    heading x_c = (x_c x, x_c y, 0) in the world, and the centre-to-contact vector in
+    contact axes. The contact frame: x = wheel heading projected on the road (spin axis x
+    road normal), z = road normal, y = z x x (report figure 1; ISO-W).
     """
-    px, py, pz = (float(c) for c in position)
-    vx_w, vy_w, vz_w = (float(c) for c in velocity)
-    wx, wy, wz = (float(c) for c in angular_velocity)
-    ex, ey, ez = (float(rotation[i][1]) for i in range(3))      # spin axis (wheel y)
     # x_c = e_y x up = (ey, -ex, 0) normalised; y_c = up x x_c
     nx = math.hypot(ex, ey)
     if nx < 1e-9:
@@ -95,14 +94,35 @@ def contact_from_wheel(position, rotation, velocity, angular_velocity, unloaded_
     reach = (pz - road_height) / uz             # centre to road along the wheel plane
     dx, dy, dz = -reach * ux, -reach * uy, -reach * uz   # centre -> contact point, world
     omega = wx * ex + wy * ey + wz * ez
-    rotation_c = ((xcx, ycx, 0.0), (xcy, ycy, 0.0), (0.0, 0.0, 1.0))
-    return ContactState(
-        vx=vx_w * xcx + vy_w * xcy, vy=vx_w * ycx + vy_w * ycy, omega=omega, gamma=gamma,
-        # carrier yaw b from w = a e_y + b z + c x_c (e_y . z = sin_g: not orthogonal)
-        yaw_rate=(wz - omega * sin_g) / (1.0 - sin_g * sin_g),
-        penetration=unloaded_radius - reach, penetration_rate=-vz_w / uz,
-        rotation=rotation_c,
-        centre_to_contact=(dx * xcx + dy * xcy, dx * ycx + dy * ycy, dz))
+    return (vx_w * xcx + vy_w * xcy, vx_w * ycx + vy_w * ycy, omega, gamma,
+            # carrier yaw b from w = a e_y + b z + c x_c (e_y . z = sin_g: not orthogonal)
+            (wz - omega * sin_g) / (1.0 - sin_g * sin_g),
+            unloaded_radius - reach, -vz_w / uz, xcx, xcy,
+            dx * xcx + dy * xcy, dx * ycx + dy * ycy, dz)
+
+
+contact_values_c = njit(contact_values)
+
+
+def contact_rotation(xcx: float, xcy: float) -> tuple:
+    """World-from-contact rotation (rows; columns x_c, y_c, z_c) of a contact heading."""
+    return ((xcx, -xcy, 0.0), (xcy, xcx, 0.0), (0.0, 0.0, 1.0))
+
+
+def contact_from_wheel(position, rotation, velocity, angular_velocity, unloaded_radius: float,
+                       road_height: float = 0.0) -> ContactState:
+    """Contact kinematics of a wheel over the flat road (:func:`contact_values`).
+
+    ``position`` [m], ``velocity`` [m/s], ``angular_velocity`` [rad/s]: 3-vectors in the
+    world frame; ``rotation``: 3x3 world-from-wheel rotation (columns = wheel axes).
+    """
+    v = contact_values(*(float(c) for c in position),
+                       *(float(rotation[i][1]) for i in range(3)),      # spin axis (wheel y)
+                       *(float(c) for c in velocity), *(float(c) for c in angular_velocity),
+                       unloaded_radius, road_height)
+    return ContactState(vx=v[0], vy=v[1], omega=v[2], gamma=v[3], yaw_rate=v[4],
+                        penetration=v[5], penetration_rate=v[6],
+                        rotation=contact_rotation(v[7], v[8]), centre_to_contact=v[9:12])
 
 
 def contact_from_slips(v_abs: float, kappa: float, alpha: float, gamma: float, fz: float,

@@ -38,6 +38,7 @@ class ParamSpec:
     range: tuple[float, float] | None = None
     choices: tuple[str, ...] | None = None
     runtime: bool = False
+    validate: Any = None          # a further check of the value: raises ConfigError
 
     def check(self, value) -> None:
         """Raise ConfigError if ``value`` is not valid for this parameter."""
@@ -61,6 +62,38 @@ class ParamSpec:
         elif isinstance(default, tuple):
             if not isinstance(value, (list, tuple)) or not all(isinstance(v, str) for v in value):
                 raise ConfigError(f"parameter '{name}' must be a list of strings, is {value!r}")
+        if self.validate is not None:
+            self.validate(name, value)
+
+
+OUTPUT_KINDS = ("wrench", "contact_wrench", "slip")
+
+
+def output_rates(entries) -> dict[str, float]:
+    """The ``outputs`` parameter as {kind: rate [Hz], 0 for every step}; kinds not listed
+    are not published. An entry is ``kind`` or ``kind@HZ``."""
+    rates: dict[str, float] = {}
+    for entry in entries:
+        kind, _, rate = entry.partition("@")
+        if kind not in OUTPUT_KINDS or kind in rates:
+            raise ValueError(f"{entry!r}: expected each of {', '.join(OUTPUT_KINDS)} at most "
+                             "once, as 'kind' or 'kind@HZ'")
+        try:
+            hz = float(rate) if rate else 0.0
+        except ValueError:
+            hz = -1.0
+        if rate and not 0.0 < hz <= 1e6:
+            raise ValueError(f"{entry!r}: the rate after '@' must be a number of Hz in "
+                             "(0, 1e6]")
+        rates[kind] = hz
+    return rates
+
+
+def _check_outputs(name: str, value) -> None:
+    try:
+        output_rates(value)
+    except ValueError as exc:
+        raise ConfigError(f"parameter '{name}': {exc}") from None
 
 
 def _specs(*specs: ParamSpec) -> dict[str, ParamSpec]:
@@ -103,6 +136,10 @@ GLOBAL = _specs(
               "(first_order) or the newest held (zero_order); auto: zero_order in lock-step "
               "(it couples best with an explicit client), first_order with the timer",
               choices=("auto", "first_order", "zero_order")),
+    ParamSpec("outputs", OUTPUT_KINDS, "the output topics published: 'kind' at every step, "
+              "'kind@HZ' at most HZ times a second of model time (the first step of each "
+              "1/HZ window); a kind not listed is not published", runtime=True,
+              validate=_check_outputs),
     ParamSpec("mode", "timer", "timer: advance on a fixed-rate timer to the clock; lockstep: "
               "co-simulation, advance as soon as every wheel's input for the next substep has "
               "arrived, whatever the clock (README \"Co-simulation\")",
@@ -175,6 +212,7 @@ class NodeConfig:
     mode: str = "timer"
     low_speed_damping: float = 770.0
     input_hold: str = "auto"
+    outputs: tuple[str, ...] = OUTPUT_KINDS
 
     @classmethod
     def from_values(cls, values: dict, wheel_values: dict[str, dict] | None = None
@@ -185,6 +223,7 @@ class NodeConfig:
         for name, spec in GLOBAL.items():
             spec.check(merged[name])
         names = list(merged.pop("wheels"))
+        merged["outputs"] = tuple(merged["outputs"])
         if not names or len(set(names)) != len(names) or not all(names):
             raise ConfigError(f"parameter 'wheels' must be distinct non-empty names, is {names}")
         for w in names:     # each is a token of the topics wheels/<w>/... (ROS 2 name rules)
@@ -201,6 +240,7 @@ class NodeConfig:
             if name not in RUNTIME:
                 raise ConfigError(f"parameter '{name}' cannot be changed at run time")
             GLOBAL[name].check(value)
+        changes = {k: tuple(v) if isinstance(v, list) else v for k, v in changes.items()}
         return dataclasses.replace(self, **changes)
 
     @property
@@ -210,6 +250,11 @@ class NodeConfig:
         if self.input_hold != "auto":
             return self.input_hold
         return "zero_order" if self.mode == "lockstep" else "first_order"
+
+    @property
+    def output_rates(self) -> dict[str, float]:
+        """{published kind: rate [Hz], 0 for every step} (:func:`output_rates`)."""
+        return output_rates(self.outputs)
 
     @property
     def wheel_names(self) -> list[str]:

@@ -45,9 +45,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import frames
-from .kinematics import ContactState, contact_from_wheel
+from .jit import njit
+from .kinematics import ContactState, contact_rotation, contact_values_c
 from .batch import TireBatch
-from .transient import N_INPUT, O_FX, Tire, TireOutput, input_row
+from .transient import (I_FZ, I_PENETRATION, I_PENETRATION_RATE, I_RPC_X, I_RPC_Y, I_RPC_Z,
+                        N_INPUT, O_ALPHA, O_ALPHA_T, O_FLAGS, O_FX, O_FY, O_FZ, O_GAMMA_T,
+                        O_KAPPA, O_KAPPA_T, O_MCX, O_MCY, O_MCZ, O_MX, O_MY, O_MZ, O_OMEGA,
+                        O_PHI_T, O_RE, O_SIGMA_ALPHA, O_SIGMA_KAPPA, O_VX, O_VY, Tire,
+                        TireOutput, input_row)
 
 
 # The values of the node's wheels/<w>/slip array, in order (also its layout label).
@@ -61,13 +66,48 @@ def slip_values(o: TireOutput, stamp_ns: int) -> list[float]:
             o.sigma_kappa, o.sigma_alpha, o.vx, o.vy, o.omega, o.re, float(o.flags)]
 
 
-@dataclass
-class WheelSample:
-    """One input sample: contact state, the world-from-wheel rotation (rows) it came with."""
+# A wheel sample as one float row: the tyre's input row (transient.I_*), the world-from-
+# wheel rotation (9, rows; NaN: none) and the contact heading x_c in the world (2).
+R_WHEEL, R_HEADING = N_INPUT, N_INPUT + 9
+N_SAMPLE = N_INPUT + 11
 
-    stamp_ns: int
-    contact: ContactState
-    wheel_rotation: tuple | None = None
+
+class WheelSample:
+    """One input sample: its stamp [ns] and its row (``N_SAMPLE`` floats, see above).
+
+    Built by :func:`sample_from_wheel_state` (compiled), or from a ContactState and the
+    world-from-wheel rotation (rows) it came with. ``contact`` and ``wheel_rotation`` give
+    the row back as objects.
+    """
+
+    __slots__ = ("stamp_ns", "row")
+
+    def __init__(self, stamp_ns: int, contact: ContactState | None = None,
+                 wheel_rotation=None, row: np.ndarray | None = None):
+        self.stamp_ns = stamp_ns
+        if row is None:
+            row = np.full(N_SAMPLE, math.nan)
+            input_row(contact, row)
+            if wheel_rotation is not None:
+                row[R_WHEEL:R_HEADING] = np.ravel(wheel_rotation)
+            row[R_HEADING], row[R_HEADING + 1] = contact.rotation[0][0], contact.rotation[1][0]
+        self.row = row
+
+    @property
+    def contact(self) -> ContactState:
+        r = self.row.tolist()
+        fz = r[I_FZ]
+        return ContactState(*r[:5], fz=None if math.isnan(fz) else fz,
+                            penetration=r[I_PENETRATION],
+                            penetration_rate=r[I_PENETRATION_RATE],
+                            rotation=contact_rotation(r[R_HEADING], r[R_HEADING + 1]),
+                            centre_to_contact=(None if math.isnan(r[I_RPC_X]) else
+                                               (r[I_RPC_X], r[I_RPC_Y], r[I_RPC_Z])))
+
+    @property
+    def wheel_rotation(self) -> tuple | None:
+        r = self.row[R_WHEEL:R_HEADING].tolist()
+        return None if math.isnan(r[0]) else (tuple(r[0:3]), tuple(r[3:6]), tuple(r[6:9]))
 
 
 @dataclass
@@ -76,7 +116,7 @@ class WheelChannel:
     tire: Tire
     samples: list[WheelSample] = field(default_factory=list)
     stamps: list[int] = field(default_factory=list)        # stamps of ``samples``
-    output: TireOutput | None = None
+    out_row: np.ndarray | None = None      # the last output row (transient.O_*), or None
     sample: WheelSample | None = None      # the sample used by the last substep
     steps: int = 0
     late: int = 0                          # samples that arrived after their substep ran
@@ -85,6 +125,13 @@ class WheelChannel:
     model_resets: int = 0                  # resets of this tyre after a non-finite state
     fresh: bool = True                     # the next substep is this tyre's first (length 0)
     off_grid: int = 0                      # lock-step: samples not stamped on the grid
+
+    @property
+    def output(self) -> TireOutput | None:
+        """The last output (None: none yet, or the tyre was reset)."""
+        if self.out_row is None:
+            return None
+        return TireOutput.from_row(self.out_row, self.sample.contact.rotation)
 
 
 class TireGrid:
@@ -117,6 +164,7 @@ class TireGrid:
         self._chans = list(self.wheels.values())
         self._batch = TireBatch([ch.tire for ch in self._chans])
         self._inputs = np.zeros((1, len(self._chans), N_INPUT))
+        self._outs = np.full((len(self._chans), self._batch.out.shape[1]), math.nan)
         for i, ch in enumerate(self._chans):
             p = ch.tire.params
             input_row(ContactState(vx=10.0, vy=0.0, omega=10.0 / p.UNLOADED_RADIUS,
@@ -170,7 +218,7 @@ class TireGrid:
     def _reset(self) -> None:
         for ch in self.wheels.values():
             ch.tire.reset()
-            ch.output, ch.sample, ch.steps, ch.fresh = None, None, 0, True
+            ch.out_row, ch.sample, ch.steps, ch.fresh = None, None, 0, True
         self.model_ns = None
 
     def _restart(self) -> None:
@@ -243,10 +291,7 @@ class TireGrid:
                 sample = self._select(ch, t_k)
                 if sample is None:
                     continue
-                if sample is not last[i]:
-                    input_row(sample.contact, inputs[k - 1, i])
-                else:
-                    inputs[k - 1, i] = inputs[k - 2, i]
+                inputs[k - 1, i] = sample.row[:N_INPUT]
                 active[k - 1, i] = True
                 last[i] = sample
         for i, ch in enumerate(chans):
@@ -260,10 +305,10 @@ class TireGrid:
             ch.model_resets += int(b.resets[i] - resets[i])
             ch.fresh = bool(b.fresh[i])
             if math.isnan(b.out[i, O_FX]):   # its last step left the reals: reset, no output
-                ch.output, ch.sample = None, None
+                ch.out_row, ch.sample = None, None
             else:
-                ch.output = TireOutput.from_row(b.out[i], last[i].contact.rotation)
-                ch.sample = last[i]
+                self._outs[i] = b.out[i]
+                ch.out_row, ch.sample = self._outs[i], last[i]
         self.model_ns += n * self.substep_ns
         return n
 
@@ -353,12 +398,107 @@ class InputLimits:
 
 LIMITS = InputLimits()
 
+# Verdicts of :func:`wheel_sample_row`: 0 accepted, else the rule broken (its InputRejected
+# kind is REJECT_KINDS[verdict]).
+(NON_FINITE, BEYOND, TOO_FAST, SPINNING, NOT_UNIT, INCLINED,
+ BELOW_ROAD) = range(1, 8)
+REJECT_KINDS = ("", "non_finite", "position", "speed", "spin", "quaternion", "inclination",
+                "position")
+
+
+def limits_row(limits: InputLimits = LIMITS) -> np.ndarray:
+    """The limits as the float row :func:`wheel_sample_row` takes."""
+    return np.array([limits.position_m, limits.speed_mps, limits.spin_radps,
+                     math.sin(math.radians(limits.inclination_deg))])
+
+
+@njit
+def wheel_sample_row(v, i_twist, unloaded_radius, road_height, fz, lim, row):
+    """Check a wheel state and turn it into a sample row (``N_SAMPLE`` floats); returns 0,
+    or the index in ``REJECT_KINDS`` of the rule it breaks, with the offending value in
+    ``row[0]``.
+
+    ``v[0:3]`` position [m] and ``v[3:7]`` orientation (quaternion xyzw) of the wheel frame
+    in the world frame; ``v[i_twist:i_twist + 3]`` velocity of the wheel centre [m/s] and
+    ``v[i_twist + 3:i_twist + 6]`` angular velocity of the wheel body [rad/s], both in the
+    wheel frame (as ``nav_msgs/Odometry`` carries them). ``fz`` [N]: prescribed load, NaN
+    for the load from the penetration. ``lim``: :func:`limits_row`.
+    """
+    px, py, pz = v[0], v[1], v[2]
+    lin = (v[i_twist], v[i_twist + 1], v[i_twist + 2])
+    ang = (v[i_twist + 3], v[i_twist + 4], v[i_twist + 5])
+    for j in range(7):
+        if not math.isfinite(v[j]):
+            return NON_FINITE
+    for j in range(6):
+        if not math.isfinite(v[i_twist + j]):
+            return NON_FINITE
+    reach = max(abs(px), abs(py), abs(pz))
+    if reach > lim[0]:
+        row[0] = reach
+        return BEYOND
+    speed = math.sqrt(lin[0] * lin[0] + lin[1] * lin[1] + lin[2] * lin[2])
+    if speed > lim[1]:
+        row[0] = speed
+        return TOO_FAST
+    spin = math.sqrt(ang[0] * ang[0] + ang[1] * ang[1] + ang[2] * ang[2])
+    if spin > lim[2]:
+        row[0] = spin
+        return SPINNING
+    n2, R = frames.quat_rows_c(v[3], v[4], v[5], v[6])
+    if not frames.quat_is_unit_c(n2):
+        row[0] = math.sqrt(n2)
+        return NOT_UNIT
+    sin_g = R[2][1]                  # spin axis (wheel y) . road normal
+    if abs(sin_g) > lim[3]:
+        row[0] = math.degrees(math.asin(max(-1.0, min(1.0, sin_g))))
+        return INCLINED
+    if pz < road_height:             # penetration beyond the unloaded radius
+        row[0] = pz - road_height
+        return BELOW_ROAD
+    vw = frames.rotate_c(R, lin)
+    ww = frames.rotate_c(R, ang)
+    c = contact_values_c(px, py, pz, R[0][1], R[1][1], R[2][1], vw[0], vw[1], vw[2],
+                         ww[0], ww[1], ww[2], unloaded_radius, road_height)
+    for j in range(5):
+        row[j] = c[j]
+    row[I_FZ] = fz
+    row[I_PENETRATION] = c[5]
+    row[I_PENETRATION_RATE] = c[6]
+    row[I_RPC_X], row[I_RPC_Y], row[I_RPC_Z] = c[9], c[10], c[11]
+    for a in range(3):
+        for b in range(3):
+            row[R_WHEEL + 3 * a + b] = R[a][b]
+    row[R_HEADING], row[R_HEADING + 1] = c[7], c[8]
+    return 0
+
+
+def rejection(verdict: int, value: float, v, limits: InputLimits = LIMITS) -> InputRejected:
+    """The InputRejected of a verdict of :func:`wheel_sample_row` (``value``: its row[0],
+    ``v`` the values it checked)."""
+    kind = REJECT_KINDS[verdict]
+    text = {
+        NON_FINITE: lambda: "NaN or infinite value in pose or twist",
+        BEYOND: lambda: f"wheel position {tuple(float(x) for x in v[0:3])} m is beyond "
+                        f"{limits.position_m:g} m",
+        TOO_FAST: lambda: f"wheel centre speed {value:.6g} m/s is above "
+                          f"{limits.speed_mps:g} m/s",
+        SPINNING: lambda: f"wheel angular velocity {value:.6g} rad/s is above "
+                          f"{limits.spin_radps:g} rad/s",
+        NOT_UNIT: lambda: f"orientation quaternion has norm {value:.6g}, not 1",
+        INCLINED: lambda: f"spin axis inclined {value:.4g} deg to the road plane, beyond "
+                          f"+-{limits.inclination_deg:g} deg",
+        BELOW_ROAD: lambda: f"wheel centre {value:.6g} m below the road surface",
+    }[verdict]
+    return InputRejected(kind, text())
+
 
 def sample_from_wheel_state(stamp_ns: int, position, orientation_xyzw, linear, angular,
                             unloaded_radius: float, road_height: float = 0.0,
                             fz: float | None = None, limits: InputLimits = LIMITS
                             ) -> WheelSample:
-    """A WheelSample from a wheel state as ``nav_msgs/Odometry`` carries it.
+    """A WheelSample from a wheel state as ``nav_msgs/Odometry`` carries it
+    (:func:`wheel_sample_row`).
 
     ``position`` [m] and ``orientation_xyzw`` (unit quaternion): the wheel frame in the
     world frame; ``linear`` [m/s] and ``angular`` [rad/s]: velocity of the wheel centre and
@@ -366,44 +506,55 @@ def sample_from_wheel_state(stamp_ns: int, position, orientation_xyzw, linear, a
     (a ValueError) for non-finite values, a non-unit quaternion, or an input outside
     ``limits``, or a wheel centre below the road surface.
     """
-    if not all(map(math.isfinite, (*position, *orientation_xyzw, *linear, *angular))):
-        raise InputRejected("non_finite", "NaN or infinite value in pose or twist")
-    if max(map(abs, position)) > limits.position_m:
-        raise InputRejected("position", f"wheel position {tuple(position)} m is beyond "
-                            f"{limits.position_m:g} m")
-    speed = math.hypot(*linear)
-    if speed > limits.speed_mps:
-        raise InputRejected("speed", f"wheel centre speed {speed:.6g} m/s is above "
-                            f"{limits.speed_mps:g} m/s")
-    spin = math.hypot(*angular)
-    if spin > limits.spin_radps:
-        raise InputRejected("spin", f"wheel angular velocity {spin:.6g} rad/s is above "
-                            f"{limits.spin_radps:g} rad/s")
-    try:
-        R = frames.quat_to_matrix(*orientation_xyzw)
-    except ValueError as exc:
-        raise InputRejected("quaternion", str(exc)) from None
-    sin_g = R[2][1]                  # spin axis (wheel y) . road normal
-    if abs(sin_g) > math.sin(math.radians(limits.inclination_deg)):
-        gamma = math.degrees(math.asin(max(-1.0, min(1.0, sin_g))))
-        raise InputRejected("inclination", f"spin axis inclined {gamma:.4g} deg to the road "
-                            f"plane, beyond +-{limits.inclination_deg:g} deg")
-    if position[2] < road_height:        # penetration beyond the unloaded radius
-        raise InputRejected("position", f"wheel centre {position[2] - road_height:.6g} m "
-                            "below the road surface")
-    cs = contact_from_wheel(position, R, frames.rotate(R, linear), frames.rotate(R, angular),
-                            unloaded_radius, road_height)
-    if fz is not None:
-        cs.fz = fz
-    return WheelSample(int(stamp_ns), cs, R)
+    v = np.array([*position, *orientation_xyzw, *linear, *angular], dtype=np.float64)
+    row = np.empty(N_SAMPLE)
+    kind = wheel_sample_row(v, 7, float(unloaded_radius), float(road_height),
+                            math.nan if fz is None else float(fz), limits_row(limits), row)
+    if kind:
+        raise rejection(kind, float(row[0]), v, limits)
+    return WheelSample(int(stamp_ns), row=row)
+
+
+# The values the outputs of a wheel carry (OUTPUT_VALUES floats a wheel, in this order):
+# the wrench about the wheel centre in the wheel frame (force, moment), the contact wrench
+# in ISO-W about the contact point (force, moment), and the SLIP_FIELDS.
+V_WRENCH, V_CONTACT, V_SLIP = 0, 6, 12
+N_VALUES = 12 + len(SLIP_FIELDS)
+_SLIP_SLOTS = (O_KAPPA, O_ALPHA, O_KAPPA_T, O_ALPHA_T, O_GAMMA_T, O_PHI_T, O_FZ,
+               O_SIGMA_KAPPA, O_SIGMA_ALPHA, O_VX, O_VY, O_OMEGA, O_RE, O_FLAGS)
+
+
+@njit
+def output_values(out, rows, wheels, t_s, dest):
+    """For each wheel i in ``wheels``: its output row ``out[i]`` (transient.O_*) and the
+    sample row it was computed from ``rows[i]`` into ``dest[i]`` (the layout above; ``t_s``
+    [s] is the slip array's time).
+
+    The wheel-frame wrench: contact axes -> world (the contact frame's rotation) -> wheel
+    frame (the inverse of the wheel's rotation); the moment is about the wheel centre, the
+    origin of the wheel frame.
+    """
+    for i in wheels:
+        o, r, d = out[i], rows[i], dest[i]
+        xcx, xcy = r[R_HEADING], r[R_HEADING + 1]
+        Rc = ((xcx, -xcy, 0.0), (xcy, xcx, 0.0), (0.0, 0.0, 1.0))
+        Rw = ((r[R_WHEEL], r[R_WHEEL + 1], r[R_WHEEL + 2]),
+              (r[R_WHEEL + 3], r[R_WHEEL + 4], r[R_WHEEL + 5]),
+              (r[R_WHEEL + 6], r[R_WHEEL + 7], r[R_WHEEL + 8]))
+        f = frames.rotate_t_c(Rw, frames.rotate_c(Rc, (o[O_FX], o[O_FY], o[O_FZ])))
+        m = frames.rotate_t_c(Rw, frames.rotate_c(Rc, (o[O_MCX], o[O_MCY], o[O_MCZ])))
+        d[V_WRENCH], d[V_WRENCH + 1], d[V_WRENCH + 2] = f
+        d[V_WRENCH + 3], d[V_WRENCH + 4], d[V_WRENCH + 5] = m
+        d[V_CONTACT], d[V_CONTACT + 1], d[V_CONTACT + 2] = o[O_FX], o[O_FY], o[O_FZ]
+        d[V_CONTACT + 3], d[V_CONTACT + 4], d[V_CONTACT + 5] = o[O_MX], o[O_MY], o[O_MZ]
+        d[V_SLIP] = t_s
+        for j in range(len(_SLIP_SLOTS)):
+            d[V_SLIP + 1 + j] = o[_SLIP_SLOTS[j]]
 
 
 def wheel_frame_wrench(output: TireOutput, sample: WheelSample):
-    """(force, moment about the wheel centre) of ``output`` in the wheel frame of ``sample``.
-
-    Contact axes -> world (the contact frame's rotation) -> wheel frame (the inverse of the
-    wheel's rotation); the moment is about the wheel centre, the origin of the wheel frame.
-    """
+    """(force, moment about the wheel centre) of ``output`` in the wheel frame of ``sample``
+    (as :func:`output_values`)."""
     Rw = sample.wheel_rotation
     force = frames.rotate_t(Rw, frames.rotate(output.rotation, output.force))
     moment = frames.rotate_t(Rw, frames.rotate(output.rotation, output.moment_centre))

@@ -11,6 +11,10 @@ from __future__ import annotations
 
 import struct
 
+import numpy as np
+
+from ..jit import njit
+
 _LE, _BE = b"\x00\x01", b"\x00\x00"      # encapsulation ids: CDR little / big endian
 _HEADER_LE = b"\x00\x01\x00\x00"
 
@@ -131,3 +135,117 @@ def encode_float64_multiarray(label: str, values) -> bytes:
     w.pack("I", 4, n)                     # data: sequence length
     w.pack(f"{n}d", 8, *values)
     return w.bytes()
+
+
+# --- fixed layouts: the node's hot path --------------------------------------------------
+# With its frame names fixed, a little-endian Odometry from rclpy or rosbags always has the
+# same length and offsets; the node checks the two names byte for byte and reads the
+# 49 doubles from pose to twist in one view. Anything else takes the general decoder.
+_F64 = 8
+
+
+def _string_bytes(text: str) -> bytes:
+    raw = text.encode("utf-8") + b"\x00"
+    return struct.pack("<I", len(raw)) + raw
+
+
+class OdometryLayout:
+    """Where the numbers are in a little-endian ``nav_msgs/Odometry`` with these frames."""
+
+    N_VALUES = 7 + 36 + 6                 # pose, pose covariance, twist
+    I_TWIST = 7 + 36                      # index of the twist in those values
+
+    def __init__(self, frame_id: str, child_frame_id: str):
+        self.frame = _string_bytes(frame_id)
+        self.child = _string_bytes(child_frame_id)
+        pos = 12 + len(self.frame)                        # after stamp and frame_id
+        self.child_at = pos + (-(pos - 4)) % 4
+        pos = self.child_at + len(self.child)
+        self.pose_at = pos + (-(pos - 4)) % _F64
+        self.size = self.pose_at + (7 + 36 + 6 + 36) * _F64
+        self.child_end = self.child_at + len(self.child)
+        self.frame_end = 12 + len(self.frame)
+        self._stamp = struct.Struct("<iI")
+
+    def read(self, buf: bytes):
+        """(stamp_ns, the N_VALUES doubles from the pose on) of ``buf``, or None if ``buf``
+        is not this layout (then decode it with :func:`decode_odometry`)."""
+        if len(buf) != self.size or buf[:2] != _LE or \
+                buf[12:self.frame_end] != self.frame or \
+                buf[self.child_at:self.child_end] != self.child:
+            return None
+        sec, nsec = self._stamp.unpack_from(buf, 4)
+        return (sec * 1_000_000_000 + nsec,
+                np.frombuffer(buf, np.float64, self.N_VALUES, self.pose_at))
+
+
+class OutputEncoder:
+    """The node's output messages for N wheels, encoded into one reused buffer.
+
+    Each wheel has a ``WrenchStamped`` in its wheel frame, one in its contact frame and the
+    slip ``Float64MultiArray``; their frame names and layout label never change, so only
+    the stamp and the doubles are written per step (:meth:`encode`). Every message starts
+    at an offset that puts its doubles on 8-byte boundaries of the buffer.
+    """
+
+    KINDS = ("wrench", "contact_wrench", "slip")
+
+    def __init__(self, frames_: list[tuple[str, str]], slip_label: str, n_slip: int):
+        templates = []
+        for frame, contact in frames_:
+            templates.append((encode_wrench_stamped(0, frame, (0.0,) * 3, (0.0,) * 3),
+                              encode_wrench_stamped(0, contact, (0.0,) * 3, (0.0,) * 3),
+                              encode_float64_multiarray(slip_label, [0.0] * n_slip)))
+        n_doubles = (6, 6, n_slip)
+        self.spans: list[tuple[tuple[int, int], ...]] = []     # [wheel][kind] (start, end)
+        stamp_at, value_at = [], []
+        pos = 4                       # message starts are 4 mod 8: their doubles 0 mod 8
+        chunks = [b"\x00" * 4]
+        for wheel in templates:
+            spans = []
+            for kind, msg in enumerate(wheel):
+                spans.append((pos, pos + len(msg)))
+                # header.stamp right after the encapsulation; the slip array has no header
+                stamp_at.append((pos + 4) // 4 if kind < 2 else -1)
+                start = pos + len(msg) - n_doubles[kind] * _F64
+                assert start % _F64 == 0
+                value_at.append(start // _F64)
+                chunks.append(msg)
+                pad = (-(pos + len(msg) - 4)) % _F64
+                chunks.append(b"\x00" * pad)
+                pos += len(msg) + pad
+            self.spans.append(tuple(spans))
+        self.buf = bytearray(b"".join(chunks) + b"\x00" * (-pos % _F64))
+        self.view = memoryview(self.buf)
+        self._f64 = np.frombuffer(self.buf, np.float64)
+        self._u32 = np.frombuffer(self.buf, np.uint32)
+        self._stamp_at = np.array(stamp_at, dtype=np.int64).reshape(len(templates), 3)
+        self._value_at = np.array(value_at, dtype=np.int64).reshape(len(templates), 3)
+        self._n = np.array(n_doubles, dtype=np.int64)
+
+    def encode(self, values: np.ndarray, wheels: np.ndarray, stamp_ns: int) -> None:
+        """Write the stamp and ``values[i]`` (tire_grid.output_values' layout: 6 + 6 +
+        n_slip doubles) into the messages of every wheel index in ``wheels``."""
+        sec, nsec = divmod(stamp_ns, 1_000_000_000)
+        _scatter(values, wheels, sec, nsec, self._f64, self._u32, self._stamp_at,
+                 self._value_at, self._n)
+
+    def message(self, wheel: int, kind: int) -> bytes:
+        start, end = self.spans[wheel][kind]
+        return bytes(self.view[start:end])
+
+
+@njit
+def _scatter(values, wheels, sec, nsec, f64, u32, stamp_at, value_at, n):
+    """OutputEncoder.encode's loop: stamps (int32 sec, uint32 nsec) and doubles in place."""
+    for w in wheels:
+        col = 0
+        for kind in range(3):
+            s = stamp_at[w, kind]
+            if s >= 0:
+                u32[s] = np.uint32(sec & 0xFFFFFFFF)      # two's complement of an int32
+                u32[s + 1] = np.uint32(nsec)
+            a = value_at[w, kind]
+            for j in range(n[kind]):
+                f64[a + j] = values[w, col + j]
+            col += n[kind]

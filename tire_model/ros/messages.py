@@ -25,16 +25,18 @@ import time
 from collections import Counter
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from .. import node_config
-from ..node_config import NodeConfig
-from ..tire_grid import (LIMITS, SLIP_FIELDS, InputRejected, TireGrid, WheelSample,
-                         sample_from_wheel_state, slip_values, wheel_frame_wrench)
+from ..node_config import OUTPUT_KINDS, NodeConfig
+from ..tire_grid import (LIMITS, N_SAMPLE, N_VALUES, SLIP_FIELDS, WheelSample, limits_row,
+                         output_values, rejection, wheel_sample_row)
 from ..tire_properties import TireParameters
-from ..transient import TIRE_FLAGS
+from ..transient import O_FLAGS, TIRE_FLAGS
 from . import cdr
 
 SLIP_LABEL = ",".join(SLIP_FIELDS)
-OUTPUT_TOPICS = ("wrench", "contact_wrench", "slip")
+OUTPUT_TOPICS = OUTPUT_KINDS
 LIMITED = 31            # MFResult flag bits of inputs limited to the .tir ranges
 OK, WARN, ERROR = 0, 1, 2       # diagnostic_msgs/DiagnosticStatus levels
 
@@ -85,6 +87,29 @@ class MessagePath:
         self._frame = {w.name: w.frame for w in cfg.wheels}
         self._contact = {w: f"{w}_contact" for w in cfg.wheel_names}
         self._max_lead_ns = int(round(cfg.max_input_lead_s * 1e9))
+        # the hot path: fixed wire layouts, compiled checks and kinematics, reused buffers
+        self._layout = {w.name: cdr.OdometryLayout(cfg.world_frame, w.frame)
+                        for w in cfg.wheels}
+        self._limits = limits_row(LIMITS)
+        self._radius = {w: float(tir[w].UNLOADED_RADIUS) for w in cfg.wheel_names}
+        self._index = {w: i for i, w in enumerate(cfg.wheel_names)}
+        self._encoder = cdr.OutputEncoder([(self._frame[w], self._contact[w])
+                                           for w in cfg.wheel_names], SLIP_LABEL,
+                                          len(SLIP_FIELDS))
+        n = len(cfg.wheels)
+        self._out = np.empty((n, self.grid._outs.shape[1]))
+        self._rows = np.empty((n, N_SAMPLE))
+        self._values = np.empty((n, N_VALUES))
+        self._set_outputs(cfg)
+
+    def _set_outputs(self, cfg: NodeConfig) -> None:
+        """Which kinds are published, and their windows of model time [ns] (0: every step);
+        the window each (wheel, kind) last published in."""
+        rates = cfg.output_rates
+        self._out_kinds = [(k, OUTPUT_KINDS.index(k),
+                            int(round(1e9 / rates[k])) if rates[k] else 0)
+                           for k in OUTPUT_KINDS if k in rates]
+        self._last_window = {}
 
     # --- configuration -------------------------------------------------------------------
     def reconfigure(self, cfg: NodeConfig) -> None:
@@ -94,6 +119,8 @@ class MessagePath:
             self.grid.replace_tires(node_config.make_tires(cfg, self.tir))
         if old.input_timeout_s != cfg.input_timeout_s:
             self.grid.set_input_timeout(cfg.input_timeout_s)
+        if old.outputs != cfg.outputs:
+            self._set_outputs(cfg)
 
     # --- inputs --------------------------------------------------------------------------
     def _reject(self, wheel: str, kind: str, message: str) -> None:
@@ -113,7 +140,11 @@ class MessagePath:
     def on_state(self, wheel: str, raw: bytes, now_ns: int | None) -> WheelSample | None:
         """A serialized ``nav_msgs/Odometry`` of ``wheel`` received at clock ``now_ns``
         (None: unknown): buffered in the grid, or rejected (None)."""
-        return self.add_state(wheel, self.decode_state(raw), now_ns)
+        fixed = self._layout[wheel].read(raw)
+        if fixed is None:          # another layout: decode it in full (and check the frames)
+            return self.add_state(wheel, self.decode_state(raw), now_ns)
+        self.stats[wheel].received += 1
+        return self._add(wheel, fixed[0], fixed[1], cdr.OdometryLayout.I_TWIST, now_ns)
 
     def add_state(self, wheel: str, decoded, now_ns: int | None) -> WheelSample | None:
         """As :meth:`on_state`, for a state decoded by :meth:`decode_state`."""
@@ -132,6 +163,14 @@ class MessagePath:
             self._reject(wheel, "child_frame_id", f"child_frame_id {_short(child)} is not "
                          f"{self._frame[wheel]!r}")
             return None
+        return self._add(wheel, stamp, np.array([*pos, *quat, *lin, *ang], dtype=np.float64),
+                         7, now_ns)
+
+    def _add(self, wheel: str, stamp: int, values: np.ndarray, i_twist: int,
+             now_ns: int | None) -> WheelSample | None:
+        """A wheel state with the right frames: pose ``values[0:7]``, twist
+        ``values[i_twist:i_twist + 6]``."""
+        cfg = self.cfg
         # ahead of the model clock: only once there is one (before the first tick a node on
         # /clock may still be at time 0); in lock-step the model time is the clock
         if self.lockstep:
@@ -145,20 +184,21 @@ class MessagePath:
             self._reject(wheel, "stamp_ahead", f"stamped {(stamp - now_ns) * 1e-9:.6g} s ahead "
                          f"of the clock (max_input_lead_s {cfg.max_input_lead_s:g})")
             return None
-        fz = None
+        fz = math.nan
         if cfg.load_source == "topic":
             fz = self._load[wheel]
             if fz is None:
                 self._reject(wheel, "no_load", f"no prescribed load received yet on "
                              f"wheels/{wheel}/load")
                 return None
-        try:
-            sample = sample_from_wheel_state(stamp, pos, quat, lin, ang,
-                                             self.tir[wheel].UNLOADED_RADIUS,
-                                             cfg.road_height, fz)
-        except InputRejected as exc:
+        row = np.empty(N_SAMPLE)
+        verdict = wheel_sample_row(values, i_twist, self._radius[wheel], cfg.road_height, fz,
+                                   self._limits, row)
+        if verdict:
+            exc = rejection(verdict, float(row[0]), values)
             self._reject(wheel, exc.kind, str(exc))
             return None
+        sample = WheelSample(stamp, row=row)
         self.grid.add_sample(wheel, sample)
         return sample
 
@@ -205,26 +245,47 @@ class MessagePath:
     def encoded_outputs(self, kinds: dict | None = None):
         """(wheel, {topic kind: bytes}) of every wheel that stepped, at the grid's model time:
         ``wrench`` about the wheel centre in the wheel frame, ``contact_wrench`` in ISO-W
-        about the contact point, ``slip`` the SLIP_FIELDS. ``kinds``: {wheel: the kinds to
-        encode} (a wheel not in it: none); None: all."""
-        stamp = self.grid.model_ns
-        for w, ch in self.grid.wheels.items():
-            o = ch.output
+        about the contact point, ``slip`` the SLIP_FIELDS; each kind as the ``outputs``
+        parameter says (listed, and in its window of model time). ``kinds``: {wheel: the
+        kinds to encode} (a wheel not in it: none); None: all."""
+        by_wheel: dict[str, dict] = {}
+        for w, kind, raw in self.outputs(kinds):
+            by_wheel.setdefault(w, {})[kind] = raw
+        yield from by_wheel.items()
+
+    def outputs(self, kinds: dict | None = None) -> list[tuple[str, str, bytes]]:
+        """(wheel, kind, bytes) of :meth:`encoded_outputs`, flat: what the node publishes."""
+        grid, stamp = self.grid, self.grid.model_ns
+        names = []
+        for i, (w, ch) in enumerate(grid.wheels.items()):
+            o = ch.out_row
             if o is None or not ch.steps:
                 continue
-            if o.flags & LIMITED:
+            if int(o[O_FLAGS]) & LIMITED:
                 self.stats[w].limited += 1
-            want = OUTPUT_TOPICS if kinds is None else kinds.get(w, ())
-            enc = {}
-            if "wrench" in want:
-                fw, mw = wheel_frame_wrench(o, ch.sample)
-                enc["wrench"] = cdr.encode_wrench_stamped(stamp, self._frame[w], fw, mw)
-            if "contact_wrench" in want:
-                enc["contact_wrench"] = cdr.encode_wrench_stamped(stamp, self._contact[w],
-                                                                  o.force, o.moment)
-            if "slip" in want:
-                enc["slip"] = cdr.encode_float64_multiarray(SLIP_LABEL, slip_values(o, stamp))
-            yield w, enc
+            self._out[i] = o
+            self._rows[i] = ch.sample.row
+            names.append((i, w))
+        if not names:
+            return []
+        wheels = np.array([i for i, _ in names], dtype=np.int64)
+        output_values(self._out, self._rows, wheels, stamp * 1e-9, self._values)
+        enc = self._encoder
+        enc.encode(self._values, wheels, stamp)
+        result = []
+        last = self._last_window
+        for i, w in names:
+            want = None if kinds is None else kinds.get(w, ())
+            for kind, k, window in self._out_kinds:
+                if want is not None and kind not in want:
+                    continue
+                if window:
+                    slot = stamp // window
+                    if last.get((w, kind)) == slot:
+                        continue
+                    last[(w, kind)] = slot
+                result.append((w, kind, enc.message(i, k)))
+        return result
 
     # --- diagnostics ---------------------------------------------------------------------
     def _has_next(self, ch) -> bool:

@@ -20,14 +20,17 @@ from rcl_interfaces.msg import (FloatingPointRange, ParameterDescriptor, Paramet
                                 SetParametersResult)
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
+from rclpy.type_support import check_is_valid_msg_type
 from std_msgs.msg import Float64MultiArray
 
 from .. import batch, node_config
 from ..node_config import GLOBAL, PER_WHEEL, RUNTIME, ConfigError, NodeConfig, WheelConfig
 from ..tir_reader import TirError
+from ..tire_grid import TireGrid
 from .messages import MessagePath
 
 _KIND = {float: ParameterType.PARAMETER_DOUBLE, str: ParameterType.PARAMETER_STRING,
@@ -53,17 +56,25 @@ class TireNode(Node):
 
         reliability = (ReliabilityPolicy.RELIABLE if self.cfg.input_reliability == "reliable"
                        else ReliabilityPolicy.BEST_EFFORT)
-        in_qos = QoSProfile(depth=50, reliability=reliability, history=HistoryPolicy.KEEP_LAST)
+        # deep enough for everything the grid can buffer between two ticks (polled inputs)
+        in_qos = QoSProfile(depth=TireGrid.MAX_SAMPLES, reliability=reliability,
+                            history=HistoryPolicy.KEEP_LAST)
         out_qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         self.pub = {}
+        # With the timer alone stepping the model, inputs are taken at each tick, all that
+        # arrived since the last (the same ones a callback would have buffered by then):
+        # no executor callback per message, which cost more than the model (README
+        # "Performance"). step_on_input and lock-step step on arrival: callbacks.
+        self.polled = self.cfg.mode == "timer" and not self.cfg.step_on_input
+        self._polled_loads: list = []
+        self._polled_states: list = []
         for w in self.cfg.wheel_names:
             # raw: the message path decodes the few numbers it needs straight from CDR
-            self.create_subscription(Odometry, f"wheels/{w}/state",
-                                     lambda m, w=w: self._on_state(w, m), in_qos, raw=True)
             if self.cfg.load_source == "topic":
-                self.create_subscription(WrenchStamped, f"wheels/{w}/load",
-                                         lambda m, w=w: self.path.on_load(w, m), in_qos,
-                                         raw=True)
+                self._input(WrenchStamped, f"wheels/{w}/load", in_qos,
+                            lambda m, w=w: self.path.on_load(w, m), self._polled_loads, w)
+            self._input(Odometry, f"wheels/{w}/state", in_qos,
+                        lambda m, w=w: self._on_state(w, m), self._polled_states, w)
             self.pub[w] = {
                 kind: self._output_publisher(w, kind, cls, out_qos)
                 for kind, cls in (("wrench", WrenchStamped), ("contact_wrench", WrenchStamped),
@@ -90,6 +101,34 @@ class TireNode(Node):
             f"serving {len(self.cfg.wheels)} wheels {timing}, substep "
             f"{self.path.grid.substep_s * 1e3:g} ms, model {self.cfg.model}, load from "
             f"{self.cfg.load_source}")
+
+    def _input(self, msg_type, topic: str, qos, callback, polled: list, wheel: str) -> None:
+        """A raw input subscription: with a callback, or (``self.polled``) an rcl
+        subscription of this node that no executor waits on, taken from in :meth:`_tick`."""
+        if not self.polled:
+            self.create_subscription(msg_type, topic, callback, qos, raw=True)
+            return
+        check_is_valid_msg_type(msg_type)
+        with self.handle:
+            handle = _rclpy.Subscription(self.handle, msg_type, topic, qos.get_c_qos_profile())
+        polled.append((wheel, handle, msg_type))
+
+    def _take_inputs(self, now: int) -> None:
+        """Every input that arrived since the last tick, in arrival order per topic; the
+        loads first, so that a state meets the newest load."""
+        path = self.path
+        for w, handle, msg_type in self._polled_loads:
+            while (taken := handle.take_message(msg_type, True)) is not None:
+                path.on_load(w, taken[0])
+        for w, handle, msg_type in self._polled_states:
+            while (taken := handle.take_message(msg_type, True)) is not None:
+                path.on_state(w, taken[0], now)
+
+    def destroy_node(self) -> None:
+        for _, handle, _ in self._polled_loads + self._polled_states:
+            handle.destroy_when_not_in_use()
+        self._polled_loads, self._polled_states = [], []
+        super().destroy_node()
 
     def _output_publisher(self, w: str, kind: str, cls, qos):
         """An output publisher. In lock-step its topic is encoded and published only while
@@ -187,6 +226,8 @@ class TireNode(Node):
     # --- timer ---------------------------------------------------------------------------
     def _tick(self) -> None:
         now = self.get_clock().now().nanoseconds
+        if self.polled:
+            self._take_inputs(now)
         self.ticks += 1
         period = 1e9 / self.cfg.rate_hz
         last = self._last_tick_ns
@@ -220,10 +261,9 @@ class TireNode(Node):
         # lock-step only: the timer mode publishes every topic (a recorder joining it
         # lost its first seconds with the counts read from another thread's discovery)
         kinds = self._wanted_kinds() if self.lockstep else None
-        for w, encoded in self.path.encoded_outputs(kinds):
-            pubs = self.pub[w]
-            for kind, raw in encoded.items():   # published raw: no message objects built
-                pubs[kind].publish(raw)
+        pub = self.pub
+        for w, kind, raw in self.path.outputs(kinds):   # raw: no message objects built
+            pub[w][kind].publish(raw)
 
     # --- diagnostics ---------------------------------------------------------------------
     def _publish_diagnostics(self) -> None:
