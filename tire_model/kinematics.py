@@ -13,6 +13,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from .jit import njit
 
 
@@ -79,8 +81,10 @@ def contact_values(px, py, pz, ex, ey, ez, vx_w, vy_w, vz_w, wx, wy, wz,
     contact axes. The contact frame: x = wheel heading projected on the road (spin axis x
     road normal), z = road normal, y = z x x (report figure 1; ISO-W).
     """
-    # x_c = e_y x up = (ey, -ex, 0) normalised; y_c = up x x_c
-    nx = math.hypot(ex, ey)
+    # x_c = e_y x up = (ey, -ex, 0) normalised; y_c = up x x_c. The norm by libm's hypot,
+    # which numba calls: CPython's math.hypot has its own algorithm, which differs in the
+    # last bit now and then, and the plain and the compiled run must give the same numbers
+    nx = float(np.hypot(ex, ey))
     if nx < 1e-9:
         raise ValueError("wheel spin axis is normal to the road: no rolling direction")
     xcx, xcy = ey / nx, -ex / nx

@@ -14,7 +14,7 @@ rosbag2_bagfile_information:
   message_count: 6408
   relative_file_paths:
   - golden_report.mcap
-  ros_distro: rosbags
+  ros_distro: jazzy
   starting_time:
     nanoseconds_since_epoch: 100000000000
   storage_identifier: mcap
