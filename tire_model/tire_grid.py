@@ -164,7 +164,8 @@ class TireGrid:
         self._chans = list(self.wheels.values())
         self._batch = TireBatch([ch.tire for ch in self._chans])
         self._inputs = np.zeros((1, len(self._chans), N_INPUT))
-        self._outs = np.full((len(self._chans), self._batch.out.shape[1]), math.nan)
+        # each wheel's last output row (transient.O_*; the batch's, rewritten when it steps)
+        self.out_rows = self._batch.out
         for i, ch in enumerate(self._chans):
             p = ch.tire.params
             input_row(ContactState(vx=10.0, vy=0.0, omega=10.0 / p.UNLOADED_RADIUS,
@@ -294,21 +295,22 @@ class TireGrid:
                 inputs[k - 1, i] = sample.row[:N_INPUT]
                 active[k - 1, i] = True
                 last[i] = sample
-        for i, ch in enumerate(chans):
-            b.fresh[i] = ch.fresh
-        steps, resets = b.stepped.copy(), b.resets.copy()
+        b.fresh[:] = [ch.fresh for ch in chans]
+        steps, resets = b.stepped.tolist(), b.resets.tolist()
         b.advance(inputs, active, self.substep_s)
+        # the bookkeeping as Python numbers: numpy scalars would cost more than the model
+        stepped, reset, fresh = b.stepped.tolist(), b.resets.tolist(), b.fresh.tolist()
+        failed = np.isnan(b.out[:, O_FX]).tolist()
         for i, ch in enumerate(chans):
             if last[i] is None:
                 continue
-            ch.steps += int(b.stepped[i] - steps[i])
-            ch.model_resets += int(b.resets[i] - resets[i])
-            ch.fresh = bool(b.fresh[i])
-            if math.isnan(b.out[i, O_FX]):   # its last step left the reals: reset, no output
+            ch.steps += stepped[i] - steps[i]
+            ch.model_resets += reset[i] - resets[i]
+            ch.fresh = fresh[i]
+            if failed[i]:       # its last step left the reals: reset, no output
                 ch.out_row, ch.sample = None, None
-            else:
-                self._outs[i] = b.out[i]
-                ch.out_row, ch.sample = self._outs[i], last[i]
+            else:               # the batch's row: rewritten only when the wheel steps again
+                ch.out_row, ch.sample = self.out_rows[i], last[i]
         self.model_ns += n * self.substep_ns
         return n
 

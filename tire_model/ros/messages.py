@@ -97,7 +97,6 @@ class MessagePath:
                                            for w in cfg.wheel_names], SLIP_LABEL,
                                           len(SLIP_FIELDS))
         n = len(cfg.wheels)
-        self._out = np.empty((n, self.grid._outs.shape[1]))
         self._rows = np.empty((n, N_SAMPLE))
         self._values = np.empty((n, N_VALUES))
         self._set_outputs(cfg)
@@ -257,19 +256,20 @@ class MessagePath:
         """(wheel, kind, bytes) of :meth:`encoded_outputs`, flat: what the node publishes."""
         grid, stamp = self.grid, self.grid.model_ns
         names = []
+        rows = self._rows
         for i, (w, ch) in enumerate(grid.wheels.items()):
-            o = ch.out_row
-            if o is None or not ch.steps:
+            if ch.out_row is None or not ch.steps:
                 continue
-            if int(o[O_FLAGS]) & LIMITED:
-                self.stats[w].limited += 1
-            self._out[i] = o
-            self._rows[i] = ch.sample.row
+            rows[i] = ch.sample.row
             names.append((i, w))
         if not names:
             return []
         wheels = np.array([i for i, _ in names], dtype=np.int64)
-        output_values(self._out, self._rows, wheels, stamp * 1e-9, self._values)
+        out = grid.out_rows
+        for (_, w), flags in zip(names, out[wheels, O_FLAGS].tolist()):
+            if int(flags) & LIMITED:
+                self.stats[w].limited += 1
+        output_values(out, rows, wheels, stamp * 1e-9, self._values)
         enc = self._encoder
         enc.encode(self._values, wheels, stamp)
         result = []
