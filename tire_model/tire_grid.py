@@ -201,6 +201,11 @@ class TireGrid:
             del ch.samples[-1], ch.stamps[-1]        # the one furthest ahead
             ch.overflow += 1
 
+    def count_superseded(self, wheel: str, n: int) -> None:
+        """``n`` samples of ``wheel`` dropped unread before reaching the buffer, because a
+        newer one of their substep was buffered (counted as superseded)."""
+        self.wheels[wheel].superseded += n
+
     def _select(self, ch: WheelChannel, t_ns: int) -> WheelSample | None:
         """Newest sample stamped <= t_ns; drops the ones before it (no longer needed)."""
         i = bisect.bisect_right(ch.stamps, t_ns) - 1

@@ -167,6 +167,15 @@ class OdometryLayout:
         self.frame_end = 12 + len(self.frame)
         self._stamp = struct.Struct("<iI")
 
+    def stamp(self, buf: bytes) -> int | None:
+        """The stamp [ns] of ``buf`` if it is this layout, else None."""
+        if len(buf) != self.size or buf[:2] != _LE or \
+                buf[12:self.frame_end] != self.frame or \
+                buf[self.child_at:self.child_end] != self.child:
+            return None
+        sec, nsec = self._stamp.unpack_from(buf, 4)
+        return sec * 1_000_000_000 + nsec
+
     def read(self, buf: bytes):
         """(stamp_ns, the N_VALUES doubles from the pose on) of ``buf``, or None if ``buf``
         is not this layout (then decode it with :func:`decode_odometry`)."""

@@ -145,6 +145,34 @@ class MessagePath:
         self.stats[wheel].received += 1
         return self._add(wheel, fixed[0], fixed[1], cdr.OdometryLayout.I_TWIST, now_ns)
 
+    def on_states(self, wheel: str, raws: list[bytes], now_ns: int | None) -> None:
+        """Several serialized states of ``wheel`` that arrived together (taken at one tick).
+
+        Only the newest sample of a substep can ever be used (TireGrid's rule), so of the
+        states stamped within one substep only the newest valid one is checked and buffered:
+        the older ones are counted as received and superseded, unread. This keeps a
+        publisher far faster than the substep from costing a check per message. When any
+        of them is not the plain layout, each is handled in arrival order (:meth:`on_state`).
+        """
+        layout = self._layout[wheel]
+        stamps = [layout.stamp(raw) for raw in raws]
+        if None in stamps or self.lockstep:
+            for raw in raws:
+                self.on_state(wheel, raw, now_ns)
+            return
+        sub = self.grid.substep_ns
+        served: set[int] = set()
+        skipped = 0
+        # newest stamp first; of equal stamps the later arrival (the grid keeps that one)
+        for j in sorted(range(len(raws)), key=lambda j: (stamps[j], j), reverse=True):
+            k = -(-stamps[j] // sub)
+            if k in served:
+                skipped += 1
+            elif self.on_state(wheel, raws[j], now_ns) is not None:
+                served.add(k)
+        self.stats[wheel].received += skipped
+        self.grid.count_superseded(wheel, skipped)
+
     def add_state(self, wheel: str, decoded, now_ns: int | None) -> WheelSample | None:
         """As :meth:`on_state`, for a state decoded by :meth:`decode_state`."""
         self.stats[wheel].received += 1

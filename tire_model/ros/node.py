@@ -121,8 +121,13 @@ class TireNode(Node):
             while (taken := handle.take_message(msg_type, True)) is not None:
                 path.on_load(w, taken[0])
         for w, handle, msg_type in self._polled_states:
+            raws = []
             while (taken := handle.take_message(msg_type, True)) is not None:
-                path.on_state(w, taken[0], now)
+                raws.append(taken[0])
+            if len(raws) == 1:
+                path.on_state(w, raws[0], now)
+            elif raws:
+                path.on_states(w, raws, now)
 
     def destroy_node(self) -> None:
         for _, handle, _ in self._polled_loads + self._polled_states:
