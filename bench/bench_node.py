@@ -12,7 +12,9 @@ states at R (stamped with the wall clock). Printed per rate:
   served model time trails the wall clock (the node never drops model time: each tick runs
   every substep it missed, tests/test_service.py);
 - CPU of the node process, and of an empty rclpy node with the same timer and executor,
-  as a ratio.
+  as a ratio; and of a "floor" node: the same subscriptions (taken at each tick, as the
+  node does) and the same 3 x wheels raw publications per tick, without the model: what
+  rclpy and DDS cost before any tyre is computed.
 Machine noise is large here: compare within one run.
 """
 import argparse
@@ -35,6 +37,44 @@ from nav_msgs.msg import Odometry  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 
 WHEELS = ["front_left", "front_right", "rear_left", "rear_right"]
+FLOOR = """
+import rclpy, signal, sys
+from rclpy.signals import SignalHandlerOptions
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
+from rclpy.type_support import check_is_valid_msg_type
+from nav_msgs.msg import Odometry
+from geometry_msgs.msg import WrenchStamped
+from std_msgs.msg import Float64MultiArray
+rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+stop = []
+signal.signal(signal.SIGTERM, lambda *a: stop.append(1))
+n = rclpy.create_node('floor')
+qin = QoSProfile(depth=256, reliability=ReliabilityPolicy.RELIABLE)
+qout = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+check_is_valid_msg_type(Odometry)
+subs, pubs = [], []
+for w in {wheels}:
+    with n.handle:
+        subs.append(_rclpy.Subscription(n.handle, Odometry, 'wheels/%s/state' % w,
+                                        qin.get_c_qos_profile()))
+    for kind, cls in (('wrench', WrenchStamped), ('contact_wrench', WrenchStamped),
+                      ('slip', Float64MultiArray)):
+        pubs.append((n.create_publisher(cls, 'wheels/%s/%s' % (w, kind), qout),
+                     serialize_message(cls())))
+def tick():
+    for h in subs:
+        while h.take_message(Odometry, True) is not None:
+            pass
+    for p, raw in pubs:
+        p.publish(raw)
+n.create_timer(1.0 / {rate}, tick)
+from rclpy.experimental import EventsExecutor
+e = EventsExecutor(); e.add_node(n)
+while not stop:
+    e.spin_once(timeout_sec=0.05)
+"""
 EMPTY = """
 import rclpy, signal, sys
 from rclpy.signals import SignalHandlerOptions
@@ -65,13 +105,26 @@ def measure_cpu(proc, seconds):
     return (cpu_seconds(proc.pid) - c0) / (time.monotonic() - t0)
 
 
-def run_rate(rate, seconds, executor, step_on_input="false", grid_stamps=False):
-    node = subprocess.Popen(
-        [sys.executable, "-m", "tire_model.ros.node", "--ros-args", "-p", f"rate_hz:={rate:.1f}",
-         "-p", f"substep_s:={1.0 / rate:.9f}", "-p", "input_reliability:=reliable",
-         "-p", f"executor:={executor}", "-p", f"step_on_input:={step_on_input}",
-         "--log-level", "warn"],
-        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+def wheel_names(n):
+    return WHEELS if n == 4 else [f"wheel_{i}" for i in range(n)]
+
+
+def run_rate(rate, seconds, executor, step_on_input="false", grid_stamps=False, wheels=4,
+             floor=False, outputs=None):
+    global WHEELS
+    names = wheel_names(wheels)
+    if floor:
+        cmd = [sys.executable, "-c", FLOOR.format(wheels=names, rate=rate)]
+    else:
+        cmd = [sys.executable, "-m", "tire_model.ros.node", "--ros-args",
+               "-p", f"rate_hz:={rate:.1f}", "-p", f"substep_s:={1.0 / rate:.9f}",
+               "-p", "input_reliability:=reliable", "-p", f"executor:={executor}",
+               "-p", f"step_on_input:={step_on_input}",
+               "-p", f"wheels:=[{','.join(names)}]", "--log-level", "warn"]
+        if outputs:
+            cmd[-2:-2] = ["-p", f"outputs:=[{','.join(outputs)}]"]
+    node = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    WHEELS, saved = names, WHEELS
     ctx = rclpy.context.Context()
     rclpy.init(context=ctx)
     n = rclpy.create_node("bench", context=ctx)
@@ -79,7 +132,7 @@ def run_rate(rate, seconds, executor, step_on_input="false", grid_stamps=False):
     pubs = {w: n.create_publisher(Odometry, f"wheels/{w}/state", qos) for w in WHEELS}
     sent = {}             # stamp_ns -> publish wall ns (front_left)
     got = []              # (recv wall ns, stamp ns)
-    n.create_subscription(WrenchStamped, "wheels/front_left/wrench",
+    n.create_subscription(WrenchStamped, f"wheels/{WHEELS[0]}/wrench",
                           lambda m: got.append((time.time_ns(), m.header.stamp.sec * 10**9
                                                 + m.header.stamp.nanosec)), qos)
     from rclpy.executors import SingleThreadedExecutor
@@ -145,6 +198,9 @@ def run_rate(rate, seconds, executor, step_on_input="false", grid_stamps=False):
             used[stamps[i]] = recv - sent[stamps[i]]
     lat = np.array(sorted(used.values())) * 1e-6
     lag = np.array([recv - st for recv, st in got]) * 1e-6
+    WHEELS = saved
+    if floor:
+        return dict(rate=rate, states=k, cpu=cpu[0])
     empty = subprocess.Popen([sys.executable, "-c", EMPTY.format(rate=rate, executor=executor)])
     time.sleep(1.5)
     empty_cpu = measure_cpu(empty, seconds - 1.0)
@@ -164,20 +220,31 @@ def main():
     ap.add_argument("--executor", choices=("events", "single_threaded"), default="events")
     ap.add_argument("--step-on-input", choices=("false", "true"), default="false",
                     help="the node's step_on_input parameter")
+    ap.add_argument("--wheels", type=int, default=4, help="number of wheels (default 4)")
+    ap.add_argument("--outputs", nargs="+", default=None,
+                    help="the node's outputs parameter (default: all three kinds)")
+    ap.add_argument("--no-floor", action="store_true",
+                    help="skip the floor node (rclpy + DDS with the same topics, no model)")
     ap.add_argument("--grid-stamps", action="store_true",
                     help="stamp the wheel states on the rate grid, as a fixed-step simulator "
                          "does (default: the wall clock)")
     args = ap.parse_args()
-    print(f"tire_node, 4 wheels, substep = 1/rate, executor {args.executor}, step_on_input "
+    print(f"tire_node, {args.wheels} wheels, substep = 1/rate, executor {args.executor}, "
+          f"outputs {args.outputs or 'all'}, step_on_input "
           f"{args.step_on_input}, {'grid' if args.grid_stamps else 'wall-clock'} stamps; "
           f"{args.seconds:g} s per rate")
-    print(" rate_Hz  wrench/s  lat_p50_ms  lat_p99_ms  lag_p99_ms  cpu_node  cpu_empty  ratio")
+    print(" rate_Hz  wrench/s  lat_p50_ms  lat_p99_ms  lag_p99_ms  cpu_node  cpu_empty  ratio"
+          "  cpu_floor  node/floor")
     for rate in args.rates:
-        r = run_rate(rate, args.seconds, args.executor, args.step_on_input, args.grid_stamps)
+        r = run_rate(rate, args.seconds, args.executor, args.step_on_input, args.grid_stamps,
+                     args.wheels, outputs=args.outputs)
+        fl = (math.nan if args.no_floor else
+              run_rate(rate, args.seconds, args.executor, wheels=args.wheels, floor=True)["cpu"])
         print(f"{r['rate']:8.0f}  {r['wrenches'] / args.seconds:8.0f}  {r['p50']:10.3f}  "
               f"{r['p99']:10.3f}  {r['lag99']:10.3f}  "
               f"{100 * r['cpu']:7.1f}%  {100 * r['empty_cpu']:8.1f}%  "
-              f"{r['cpu'] / max(r['empty_cpu'], 1e-9):5.1f}", flush=True)
+              f"{r['cpu'] / max(r['empty_cpu'], 1e-9):5.1f}  {100 * fl:8.1f}%  "
+              f"{r['cpu'] / fl:10.2f}", flush=True)
 
 
 if __name__ == "__main__":
