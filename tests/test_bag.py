@@ -181,7 +181,7 @@ def test_live_node_recorded_equals_offline_replay(tmp_path, replayed):
         # Full speed (the default rate 1.0), and tire_node's Python stopped for 0.5 s in the
         # middle (tests/gil_stall; its middleware threads keep receiving and acknowledging),
         # as a loaded machine may leave it: without play's handshake 121 of 4806 outputs
-        # differed (up to 0.22 N m); with it the node stays within one clock step of /clock,
+        # differed (up to 0.22 N m); with it the node stays within two clock steps of /clock,
         # so every input is in before the tick that needs it.
         play = subprocess.Popen([py, "-m", "tire_model.cli.bag", "play", GOLDEN, "--clock",
                                  "--topics", *INPUT_TOPICS, "--discovery", "30"], env=env,

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import atexit
+import bisect
 import importlib
 import os
 import re
@@ -89,19 +90,29 @@ class _Topic:
         self.last_seq = seq
 
 
-def _drain(t, cb, limit: int = 5000) -> int:
-    """Take up to ``limit`` queued messages of a subscription, hand each to ``cb``; how many."""
-    sub = t.sub
+def _drain(t, write, limit: int = 5000) -> int:
+    """Take up to ``limit`` queued messages of a subscription, count them and write them in
+    one batch (one Python call per message to the bag writer cost about 14 us); how many."""
+    sub, count = t.sub, t.count_sequence
+    raws, times, info = [], [], None
     with sub.handle:
-        for n in range(limit):
+        for _ in range(limit):
             got = sub.handle.take_message(sub.msg_type, True)
             if got is None:
-                return n
-            cb(*got)
-    return limit
+                break
+            raw, info = got
+            count(info["publication_sequence_number"], t.matched)
+            raws.append(raw)
+            times.append(info["received_timestamp"])
+    if raws:
+        t.received += len(raws)
+        t.last_source = info["source_timestamp"] or 0
+        write(t, raws, times)
+    return len(raws)
 
 
 def record(args) -> int:
+    import numpy as np
     rclpy, stop = _ros()
     from rclpy.event_handler import SubscriptionEventCallbacks
     from rclpy.executors import SingleThreadedExecutor
@@ -112,7 +123,27 @@ def record(args) -> int:
     ts = bag_storage.typestore()
     writer = bag_storage.writer(args.out_bag, args.storage, live=True)
     topics: dict[str, _Topic | None] = {}
-    cbs = {}
+    if args.storage == "mcap":       # load the compiled message framer before any traffic
+        from .bag_fast import MESSAGE_HEADER, frame_messages
+        one = np.ones(1, dtype=np.int64)
+        frame_messages(np.zeros(1, dtype=np.uint8), one * 0, one, one, one,
+                       np.empty(1 + MESSAGE_HEADER, dtype=np.uint8))
+
+    def write(t, raws, times):
+        """Log time = the middleware's receive time."""
+        try:
+            if len(raws) == 1:
+                writer.write(t.conn, times[0], raws[0])
+            else:
+                lengths = np.fromiter(map(len, raws), dtype=np.int64, count=len(raws))
+                writer.write_batch([t.conn], np.zeros(len(raws), dtype=np.int64), times,
+                                   np.frombuffer(b"".join(raws), dtype=np.uint8),
+                                   np.cumsum(lengths) - lengths, lengths)
+            t.written += len(raws)
+        except Exception as exc:
+            t.failed += len(raws)
+            if t.failed == len(raws):
+                _say(f"tire-bag record: {t.name}: write failed: {exc}")
     wanted_fixed = set(args.topics or ())
     deadline = time.monotonic() + args.discovery
     end, ready = None, False
@@ -130,21 +161,14 @@ def record(args) -> int:
             _say(f"tire-bag record: skipping {name} ({msgtype}): {exc}")
             return None
 
-        def cb(raw, info, t=t):
+        def cb(raw, info, t=t):     # a message the executor took (while waiting)
             t.received += 1
             t.count_sequence(info.get("publication_sequence_number"), t.matched)
             t.last_source = info.get("source_timestamp") or 0
-            try:
-                writer.write(t.conn, time.time_ns(), raw)
-                t.written += 1
-            except Exception as exc:
-                t.failed += 1
-                if t.failed == 1:
-                    _say(f"tire-bag record: {name}: write failed: {exc}")
+            write(t, [raw], [info.get("received_timestamp") or time.time_ns()])
 
         def lost(status, t=t):
             t.lost += status.total_count_change
-        cbs[name] = cb
         t.sub = node.create_subscription(
             cls, name, cb, qos, raw=True,
             event_callbacks=SubscriptionEventCallbacks(message_lost=lost))
@@ -191,7 +215,7 @@ def record(args) -> int:
             executor.spin_once(timeout_sec=0.01)   # waits for traffic (and runs one callback)
             for t in topics.values():              # then takes everything queued, directly:
                 if t is not None:                  # one executor pass per message is 5x
-                    _drain(t, cbs[t.name])         # slower, and fell behind under load
+                    _drain(t, write)                # slower, and fell behind under load
             writer.flush_due()
         # SIGINT or the end: everything published before this moment is written. Under
         # load the queues can hold seconds of messages (a fixed 0.5 s drain left 413 of
@@ -202,7 +226,7 @@ def record(args) -> int:
         while behind and time.monotonic() < give_up:
             executor.spin_once(timeout_sec=0.01)
             behind = [t for t in behind
-                      if _drain(t, cbs[t.name], limit=500) and t.last_source < stop_ns]
+                      if _drain(t, write, limit=500) and t.last_source < stop_ns]
             writer.flush_due()
         if behind:
             _say(f"tire-bag record: WARNING: still behind on {len(behind)} topics after "
@@ -298,7 +322,11 @@ def wait_for_subscribers(node, pubs: dict, clock, names, timeout: float, stop, s
 
 
 HANDSHAKE_FIRST_S = 10.0   # the node's first output (its first publications are slow)
-HANDSHAKE_S = 2.0          # any later step
+HANDSHAKE_S = 5.0          # any later step (longer than a reliable writer's heartbeat)
+NUDGE_S = 0.2              # then /clock moves on anyway, while the node is not too far behind
+MAX_LAG = 20               # clock steps (at 100 Hz with a 0.1 s lead: 30 inputs queued)
+HANDSHAKE_GIVE_UP = 3      # steps in a row without an answer: the handshake is turned off
+RESEND_S = 0.05            # /clock again while the node has not answered
 
 
 def _stamp_ns(raw: bytes) -> int:
@@ -323,7 +351,7 @@ class _Progress:
         self.subs = [node.create_subscription(WrenchStamped, t, lambda m: None, qos, raw=True)
                      for t in self.topics]
         self.latest = [None] * len(self.subs)
-        self.waits = self.timeouts = 0
+        self.waits = self.timeouts = self.resent = self.in_a_row = self.nudged = 0
         self.waited_s = 0.0
         self.off = not self.subs
 
@@ -352,37 +380,82 @@ class _Progress:
                 while (got := sub.handle.take_message(sub.msg_type, True)) is not None:
                     self.latest[i] = max(self.latest[i] or 0, _stamp_ns(got[0]))
 
-    def wait(self, t_ns: int, stop) -> None:
-        """Until every watched topic has an output stamped at or after ``t_ns``. A node
-        that does not answer within the timeout (its ticks are not on the bag's clock
-        steps, or it publishes nothing) turns the handshake off, with a warning."""
+    def _wait(self, t_ns: int, seconds: float, stop, resend) -> bool:
+        """Until a watched topic has an output stamped at or after ``t_ns`` (the node
+        publishes a tick's outputs after advancing every wheel: one is proof of the tick),
+        for at most ``seconds``; calls ``resend`` every RESEND_S meanwhile (rclpy takes
+        /clock best effort: a clock message can be lost)."""
+        begin = time.monotonic()
+        next_resend = begin + RESEND_S
+        try:
+            while not stop:
+                self._poll()
+                if any(x is not None and x >= t_ns for x in self.latest):
+                    return True
+                now = time.monotonic()
+                if now > begin + seconds:
+                    return False
+                if now > next_resend:
+                    resend()
+                    self.resent += 1
+                    next_resend = now + RESEND_S
+                time.sleep(0.0002)
+            return True
+        finally:
+            self.waited_s += time.monotonic() - begin
+
+    def wait(self, clocks, stop, resend) -> None:
+        """Before the next /clock step, ``clocks`` being the steps sent so far: wait for the
+        node's output of the step before the previous one, up to NUDGE_S; then (a node whose
+        timer missed a tick until /clock moves on, see play) go on while the node is less
+        than MAX_LAG steps behind, else wait up to HANDSHAKE_S (10 s for the first output:
+        the node's first publications are slow). A step that is not answered then is a
+        warning; after HANDSHAKE_GIVE_UP of them in a row (the node's ticks are not on the
+        bag's clock steps, or it publishes nothing) the handshake is turned off."""
         if self.off:
             return
-        first = any(x is None for x in self.latest)
-        begin = time.monotonic()
-        deadline = begin + (HANDSHAKE_FIRST_S if first else HANDSHAKE_S)
         self.waits += 1
-        while not stop:
-            self._poll()
-            if all(x is not None and x >= t_ns for x in self.latest):
-                self.waited_s += time.monotonic() - begin
-                return
-            if time.monotonic() > deadline:
-                self.timeouts += 1
-                self.off = True
-                _say(f"tire-bag play: WARNING: no output of the node stamped "
-                     f"{t_ns * 1e-9:.3f} s on {', '.join(self.topics)} within "
-                     f"{deadline - begin:g} s: handshake off, the node may now fall behind "
-                     f"(--no-handshake to play without it)")
-                return
-            time.sleep(0.0002)
+        if len(clocks) < 2:
+            return
+        if self._wait(clocks[-2], NUDGE_S, stop, resend):
+            self.in_a_row = 0
+            return
+        newest = max((x for x in self.latest if x is not None), default=None)
+        behind = len(clocks) - (0 if newest is None else bisect.bisect_right(clocks, newest))
+        if behind < MAX_LAG:
+            self.nudged += 1
+            return
+        hard = clocks[-MAX_LAG]
+        first = newest is None
+        seconds = HANDSHAKE_FIRST_S if first else HANDSHAKE_S
+        if self._wait(hard, seconds, stop, resend):
+            self.nudged += 1
+            self.in_a_row = 0
+            return
+        self.timeouts += 1
+        self.in_a_row += 1
+        self.off = self.in_a_row >= HANDSHAKE_GIVE_UP
+        _say(f"tire-bag play: WARNING: no output of the node stamped {hard * 1e-9:.3f} s on "
+             f"{', '.join(self.topics)} within {seconds:g} s"
+             + (": handshake off, the node may now fall behind (--no-handshake to play "
+                "without it)" if self.off else ""))
+
+    def finish(self, clocks, stop, resend) -> None:
+        """After the last step: until the node served it (or HANDSHAKE_S)."""
+        if not self.off and clocks and not self._wait(clocks[-1], HANDSHAKE_S, stop, resend):
+            self.timeouts += 1
+            _say(f"tire-bag play: WARNING: no output of the node for the last clock step "
+                 f"{clocks[-1] * 1e-9:.3f} s within {HANDSHAKE_S:g} s")
 
     def summary(self) -> list[str]:
         if not self.subs:
             return ["handshake: no wheel state played, no output to wait for"]
         return [f"handshake on {', '.join(self.topics)}: {self.waits} clock steps, "
-                f"{self.waited_s:.2f} s waiting for the node"
-                + (", TURNED OFF by a timeout" if self.timeouts else "")]
+                f"{self.waited_s:.2f} s waiting for the node, {self.nudged} steps on without "
+                f"its previous output (up to {MAX_LAG} behind), {self.resent} clock "
+                f"messages sent again"
+                + (f", {self.timeouts} steps not answered" if self.timeouts else "")
+                + (", TURNED OFF" if self.off else "")]
 
 
 def play(args) -> int:
@@ -445,8 +518,9 @@ def play(args) -> int:
         clock.publish(c)
     from rclpy.duration import Duration
     ack_timeout = Duration(seconds=ACK_TIMEOUT_S)
-    n, unacked, sent = 0, 0, set()
-    last_clock = None
+    n, unacked, acks_s = 0, 0, 0.0
+    pending: dict[str, int] = {}    # topic -> log time of its oldest unacknowledged message
+    last_clock, clocks = None, []
     for when, is_clock, topic, payload in events:
         if stop:
             break
@@ -455,26 +529,38 @@ def play(args) -> int:
             time.sleep(wait)
         if is_clock:
             # /clock reaches T only when
-            # - every reliable subscriber has acknowledged the messages sent so far (they
-            #   are in its middleware queue: DDS keeps no order between topics, and /clock
-            #   overtook wheel states by 40 ms on a loaded machine), and
-            # - (handshake) the node has published its outputs for the previous clock step:
-            #   it is never more than one step behind, so its depth-1 /clock queue never
-            #   skips a step and its input queue never overflows, however it is scheduled.
-            for name in sent:
-                if not pubs[name].wait_for_all_acked(ack_timeout):
-                    unacked += 1
-            sent.clear()
-            if progress is not None and last_clock is not None:
-                progress.wait(last_clock, stop)
+            # - every reliable subscriber has acknowledged the messages up to T (they are in
+            #   its middleware queue: DDS keeps no order between topics, and /clock overtook
+            #   wheel states by 40 ms on a loaded machine); an acknowledgement covers all
+            #   of a publisher's messages, so after one the next clock steps, whose inputs
+            #   went out with it (--clock-lead), need none: play does not fall into one
+            #   acknowledgement round trip per step when it runs behind; and
+            # - (handshake) the node has published its outputs for the step before the
+            #   previous one: it is never more than two steps behind, so its input queue
+            #   never overflows, however it is scheduled. Not one step: rclpy's
+            #   EventsExecutor runs /clock timers from a timers manager that does not
+            #   follow the simulated clock (ros2/rclcpp#2457), and measured here it
+            #   sometimes missed the tick of the step at N.02 s until /clock moved again
+            #   (the node then serves it late, with the next, from the same inputs).
+            due = [name for name, oldest in pending.items() if oldest <= payload]
+            if due:
+                begin = time.monotonic()
+                for name in due:
+                    if not pubs[name].wait_for_all_acked(ack_timeout):
+                        unacked += 1
+                    del pending[name]
+                acks_s += time.monotonic() - begin
+            if progress is not None:
+                progress.wait(clocks, stop, lambda: publish_clock(last_clock))
             publish_clock(payload)
+            clocks.append(payload)
             last_clock = payload
         else:
             pubs[topic].publish(payload)
-            sent.add(topic)
+            pending.setdefault(topic, when)
             n += 1
     if progress is not None and last_clock is not None and not stop:
-        progress.wait(last_clock, stop)        # the node served the last step too
+        progress.finish(clocks, stop, lambda: publish_clock(last_clock))
     played_s = time.monotonic() - start
     if last_clock is not None and not stop:
         for _ in range(20):          # /clock is taken best effort: say the end again
@@ -488,6 +574,8 @@ def play(args) -> int:
     if progress is not None:
         for line in progress.summary():
             _say(f"tire-bag play: {line}")
+    if clock is not None:
+        _say(f"tire-bag play: {acks_s:.2f} s waiting for acknowledgements")
     span = (events[-1][0] - t0) * 1e-9
     _say(f"tire-bag play: {n} messages from {args.in_bag}, {span:.2f} s of bag time in "
          f"{played_s:.2f} s (rate {span / played_s if played_s > 0 else float('inf'):.2f}, "
