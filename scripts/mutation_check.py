@@ -23,6 +23,7 @@ exactly once (the code moved on) is reported ``n/a`` and listed at the end: reta
 
     .venv/bin/python scripts/mutation_check.py            # all mutants (~15-25 min, 2 cores)
     .venv/bin/python scripts/mutation_check.py -k frames  # a subset by id substring
+    .venv/bin/python scripts/mutation_check.py --set C    # one held-out set (A, B, C)
     .venv/bin/python scripts/mutation_check.py --list     # print the mutants
 
 Prints one line per mutant (caught / MISSED / n/a, which test caught it) and the caught rate.
@@ -305,6 +306,8 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("-k", default="", help="only mutants whose id contains one of these "
                     "comma-separated strings")
+    ap.add_argument("--set", default="", help="only the held-out sets named (letters, e.g. C "
+                    "or AB)")
     ap.add_argument("--list", action="store_true")
     ap.add_argument("--with-bag", action="store_true",
                     help="also run the ROS and bag tests for core-model mutants")
@@ -318,7 +321,8 @@ def main() -> int:
     global JIT
     JIT = a.jit
     keys = a.k.split(",")
-    chosen = [m for m in MUTANTS if any(k in m[0] for k in keys)]
+    chosen = [m for m in MUTANTS if any(k in m[0] for k in keys)
+              and (not a.set or _set_of(m[0]) in a.set.upper())]
     if a.list:
         for mid, f, old, new in chosen:
             n_old = open(os.path.join(ROOT, f), encoding="utf-8").read().count(old)
