@@ -5,10 +5,12 @@ how many the tests catch (issue 11).
 Each mutant is applied to a scratch copy of the tree in /tmp (never to the working files),
 then the tests run there:
 
-1. the fast subset (everything but the ROS process tests, the bag files and the three
-   slow maneuver tests: `-x -q`), then, if nothing failed, the slow maneuver tests;
+1. the fast subset (everything but the ROS process tests, i.e. the files that start nodes
+   through tests/ros_harness.py, the colcon install test and the slow maneuver tests:
+   `-x -q`), then, if nothing failed, the slow maneuver tests;
 2. only if that passes and the mutant sits in code the ROS tests exercise differently from
-   the offline path (the message path, the output frames, the scheduling), the ROS tests.
+   the offline path (the message path, the output frames, the scheduling, the node's
+   configuration), the ROS tests, compiled (after the unmutated ROS tests passed once).
    Core-model mutants are not rerun there: the node tests compare the node with the offline
    TireGrid on the same code, so a model mistake changes both sides alike, and the golden
    bag is a regression record, not an independent truth (``--with-bag`` counts it anyway).
@@ -49,7 +51,18 @@ MF, TR, KI, FR, RX, GR, MS = ("tire_model/magic_formula.py", "tire_model/transie
                               "tire_model/ros/messages.py")
 CO = "tire_model/coefficients.py"
 BA, VE, NC = "tire_model/batch.py", "tire_model/vertical.py", "tire_model/node_config.py"
-ROS_TESTS = ("tests/test_node.py", "tests/test_bag.py")
+# the ROS process tests: every test file that starts nodes through tests/ros_harness.py
+# (found, not listed: a new ROS test file must not slip into the fast subset); the colcon
+# build-and-install test is never run for a mutant (it checks packaging, minutes per run)
+NEVER = ("tests/test_colcon_install.py",)
+
+
+def _ros_tests(tree: str) -> list[str]:
+    out = []
+    for f in sorted(glob.glob(os.path.join(tree, "tests", "test_*.py"))):
+        if "ros_harness" in open(f, encoding="utf-8").read():
+            out.append(os.path.relpath(f, tree))
+    return out
 JIT = False   # --jit: compile every mutant (minutes each); default: the same source as Python
 # the test files in the order they run: quick, independent-truth files first (the rest after)
 FIRST = ("tests/test_low_load.py", "tests/test_rig_reversing.py", "tests/test_oracle_extended.py",
@@ -283,9 +296,10 @@ def _copy_tree(dst: str) -> None:
         shutil.copy2(src, os.path.join(dst, f))
 
 
-def _pytest(tree: str, args: list[str], timeout: float) -> tuple[bool, str]:
+def _pytest(tree: str, args: list[str], timeout: float, jit: bool = False
+            ) -> tuple[bool, str]:
     env = dict(os.environ, PYTHONPATH=tree, PYTHONDONTWRITEBYTECODE="1")
-    if not JIT:
+    if not (JIT or jit):
         env["NUMBA_DISABLE_JIT"] = "1"
     env.setdefault("ROS_DOMAIN_ID", "100")
     env.setdefault("TIRE_TEST_DOMAIN_BASE", env["ROS_DOMAIN_ID"])
@@ -336,7 +350,8 @@ def main() -> int:
     _copy_tree(tree)
     rest = sorted(os.path.relpath(f, tree) for f in glob.glob(os.path.join(tree, "tests",
                                                                            "test_*.py")))
-    rest = [f for f in rest if f not in ROS_TESTS]
+    ros_tests = [f for f in _ros_tests(tree) if f not in NEVER]
+    rest = [f for f in rest if f not in ros_tests and f not in NEVER]
     order = [f for f in FIRST if f in rest] + [f for f in rest if f not in FIRST]
     fast = [*order, *(f"--deselect={t}" for t in SLOW + NOT_RUN)]
     if not a.no_baseline:
@@ -347,6 +362,7 @@ def main() -> int:
     caught = missed = na = 0
     per_set: dict[str, list[int]] = {}      # set name -> [caught, missed]
     not_applied: list[str] = []
+    ros_base = None      # (ok, why) of the unmutated ROS tests, run when first needed
     t0 = time.time()
     for mid, rel, old, new in chosen:
         path = os.path.join(tree, rel)
@@ -370,7 +386,20 @@ def main() -> int:
                 ok, why = _pytest(tree, list(SLOW), a.timeout)
                 stage = "slow"
             if ok and (rel in ROS_AFFECTED or a.with_bag):
-                ok, why = _pytest(tree, list(ROS_TESTS), a.timeout)
+                # compiled (a node in plain Python at a 1 kHz substep falls behind, and a
+                # timing failure would count as a catch); the unmutated ROS tests must
+                # pass first, once, the same way
+                if ros_base is None:
+                    open(path, "w", encoding="utf-8").write(text)
+                    os.utime(path, ns=(stamp, stamp))
+                    ros_base = _pytest(tree, ros_tests, a.timeout, jit=True)
+                    print(f"(ROS tests unmutated, compiled: "
+                          f"{'pass' if ros_base[0] else 'FAIL ' + ros_base[1]})", flush=True)
+                    open(path, "w", encoding="utf-8").write(text.replace(old, new))
+                    os.utime(path, ns=(stamp + 7_000_000_000, stamp + 7_000_000_000))
+                if not ros_base[0]:
+                    raise SystemExit("the unmutated ROS tests fail in the copy: fix that first")
+                ok, why = _pytest(tree, ros_tests, a.timeout, jit=True)
                 stage = "ros"
         finally:
             open(path, "w", encoding="utf-8").write(text)
