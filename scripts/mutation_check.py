@@ -316,6 +316,15 @@ def _pytest(tree: str, args: list[str], timeout: float, jit: bool = False
                                and p.stdout.strip().splitlines()[-1])
 
 
+def _warm_up(tree: str, timeout: float) -> None:
+    """Compile the tree's tyre step into its cache before nodes start (a cold cache costs a
+    compilation inside each node's start-up wait)."""
+    env = dict(os.environ, PYTHONPATH=tree, PYTHONDONTWRITEBYTECODE="1")
+    env.pop("NUMBA_DISABLE_JIT", None)
+    subprocess.run([sys.executable, "-c", "from tire_model import batch; batch.warm_up()"],
+                   cwd=tree, env=env, capture_output=True, timeout=timeout)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("-k", default="", help="only mutants whose id contains one of these "
@@ -392,6 +401,7 @@ def main() -> int:
                 if ros_base is None:
                     open(path, "w", encoding="utf-8").write(text)
                     os.utime(path, ns=(stamp, stamp))
+                    _warm_up(tree, a.timeout)
                     ros_base = _pytest(tree, ros_tests, a.timeout, jit=True)
                     print(f"(ROS tests unmutated, compiled: "
                           f"{'pass' if ros_base[0] else 'FAIL ' + ros_base[1]})", flush=True)
@@ -399,6 +409,7 @@ def main() -> int:
                     os.utime(path, ns=(stamp + 7_000_000_000, stamp + 7_000_000_000))
                 if not ros_base[0]:
                     raise SystemExit("the unmutated ROS tests fail in the copy: fix that first")
+                _warm_up(tree, a.timeout)
                 ok, why = _pytest(tree, ros_tests, a.timeout, jit=True)
                 stage = "ros"
         finally:
