@@ -367,6 +367,7 @@ def main() -> int:
         ok, why = _pytest(tree, fast, a.timeout)
         if not ok:
             print(f"the unmutated fast suite fails in the copy ({why}): fix that first")
+            shutil.rmtree(base, ignore_errors=True)
             return 2
     caught = missed = na = 0
     per_set: dict[str, list[int]] = {}      # set name -> [caught, missed]
@@ -408,6 +409,8 @@ def main() -> int:
                     open(path, "w", encoding="utf-8").write(text.replace(old, new))
                     os.utime(path, ns=(stamp + 7_000_000_000, stamp + 7_000_000_000))
                 if not ros_base[0]:
+                    open(path, "w", encoding="utf-8").write(text)
+                    shutil.rmtree(base, ignore_errors=True)
                     raise SystemExit("the unmutated ROS tests fail in the copy: fix that first")
                 _warm_up(tree, a.timeout)
                 ok, why = _pytest(tree, ros_tests, a.timeout, jit=True)
