@@ -75,6 +75,13 @@ SLOW = ("tests/test_transient.py::test_report_maneuvers_converge_in_dt",
 # cached from other, unchanged modules (numba's cache does not follow calls across files),
 # so a disagreement there says nothing about the mistake: not run
 NOT_RUN = ("tests/test_compiled.py::test_compiled_equals_plain_python",)
+# regression records, not truths: equality with the golden bag (made by the code of its day),
+# and the damaged-bag test, whose flipped bits land in other records when any output number
+# changes (a "catch" there is the byte layout, not the mistake); run only with --with-bag
+REGRESSION = ("tests/test_bag.py::test_golden_bag_regression",
+              "tests/test_bag.py::test_readme_sequence_gives_no_false_alarm",
+              "tests/test_cosim_replay.py::test_lockstep_replay_equals_the_golden_bag",
+              "tests/test_bag_damage.py::test_damaged_bags_give_one_line_errors")
 
 # (id, file, original text (must occur exactly once), mistaken text)
 MUTANTS = [
@@ -333,7 +340,8 @@ def main() -> int:
                     "or AB)")
     ap.add_argument("--list", action="store_true")
     ap.add_argument("--with-bag", action="store_true",
-                    help="also run the ROS and bag tests for core-model mutants")
+                    help="also run the ROS and bag tests for core-model mutants, and count "
+                    "the regression records (golden bag, damaged-bag byte layout)")
     ap.add_argument("--timeout", type=float, default=900.0)
     ap.add_argument("--jit", action="store_true",
                     help="run the mutants compiled by numba (default NUMBA_DISABLE_JIT=1: the "
@@ -362,7 +370,9 @@ def main() -> int:
     ros_tests = [f for f in _ros_tests(tree) if f not in NEVER]
     rest = [f for f in rest if f not in ros_tests and f not in NEVER]
     order = [f for f in FIRST if f in rest] + [f for f in rest if f not in FIRST]
-    fast = [*order, *(f"--deselect={t}" for t in SLOW + NOT_RUN)]
+    skip = NOT_RUN + (() if a.with_bag else REGRESSION)
+    fast = [*order, *(f"--deselect={t}" for t in SLOW + skip)]
+    ros_args = [*ros_tests, *(f"--deselect={t}" for t in skip)]
     if not a.no_baseline:
         ok, why = _pytest(tree, fast, a.timeout)
         if not ok:
@@ -403,7 +413,7 @@ def main() -> int:
                     open(path, "w", encoding="utf-8").write(text)
                     os.utime(path, ns=(stamp, stamp))
                     _warm_up(tree, a.timeout)
-                    ros_base = _pytest(tree, ros_tests, a.timeout, jit=True)
+                    ros_base = _pytest(tree, ros_args, a.timeout, jit=True)
                     print(f"(ROS tests unmutated, compiled: "
                           f"{'pass' if ros_base[0] else 'FAIL ' + ros_base[1]})", flush=True)
                     open(path, "w", encoding="utf-8").write(text.replace(old, new))
@@ -413,7 +423,7 @@ def main() -> int:
                     shutil.rmtree(base, ignore_errors=True)
                     raise SystemExit("the unmutated ROS tests fail in the copy: fix that first")
                 _warm_up(tree, a.timeout)
-                ok, why = _pytest(tree, ros_tests, a.timeout, jit=True)
+                ok, why = _pytest(tree, ros_args, a.timeout, jit=True)
                 stage = "ros"
         finally:
             open(path, "w", encoding="utf-8").write(text)
