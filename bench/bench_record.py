@@ -52,6 +52,10 @@ def main() -> int:
     ap.add_argument("--duration", type=float, default=60.0)
     ap.add_argument("--rate", type=float, default=1000.0)
     ap.add_argument("--storage", default="mcap", choices=("mcap", "sqlite3"))
+    ap.add_argument("--extra-topics", type=int, default=0, metavar="N",
+                    help="N more wheel-state topics at --rate from a second publisher "
+                         "(/wheels/w<i>/state): e.g. 12 gives the recorder the 16 x 1 kHz of "
+                         "the target when the node cannot publish its outputs at 1 kHz")
     ap.add_argument("--stall", type=float, default=0.0, metavar="S",
                     help="fault injection: stop the recorder (SIGSTOP, all its threads) for S "
                          "seconds, as a machine that does not schedule it would")
@@ -78,13 +82,25 @@ def main() -> int:
                              env=env, cwd=ROOT, stdout=subprocess.PIPE,
                              stderr=subprocess.STDOUT, text=True)
     flood_lines = collect(flood)
+    floods = [flood]
+    if args.extra_topics:
+        floods.append(subprocess.Popen(
+            [py, "-m", "tests.bag_flood", sent_file + ".extra", "--topics",
+             str(args.extra_topics), "--rate", str(args.rate), "--duration",
+             str(args.duration + 30), "--reliable"], env=env, cwd=ROOT,
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
     try:
         if not wait_line(flood_lines, "flood: publishing", 60):
             print("publisher never started:", "".join(flood_lines))
             return 1
-        # 16 topics appear as the node and the publisher come up: wait for all of them
-        if not wait_line(rec_lines, "recording 16 topics", 30):
-            time.sleep(3)
+        # 16 topics (+ extra) appear as the node and the publishers come up: wait until
+        # record subscribed to all of them, and a second for the matching
+        want = 16 + args.extra_topics
+        deadline = time.monotonic() + 60
+        while sum(" publisher(s)" in x for x in list(rec_lines)) < want and \
+                time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(1.0)
         t0 = time.time_ns()
         cpu0 = {p: cpu_s(p.pid) for p in (rec, node, flood)}
         w0 = time.monotonic()
@@ -107,9 +123,9 @@ def main() -> int:
             rec.send_signal(signal.SIGCONT)
         rec.wait(120)
     finally:
-        for p in (flood, node):
+        for p in (*floods, node):
             p.send_signal(signal.SIGINT)
-        for p in (flood, node, rec):
+        for p in (*floods, node, rec):
             try:
                 p.wait(30)
             except subprocess.TimeoutExpired:
@@ -120,6 +136,8 @@ def main() -> int:
     from tire_model.ros import bag_storage, cdr
     ts = bag_storage.typestore()
     sent = [int(x) for x in open(sent_file).read().split()]
+    extra = ([int(x) for x in open(sent_file + ".extra").read().split()]
+             if args.extra_topics else [])
     want = [s for s in sent if t0 <= s <= t1]     # sent while recording (before SIGINT)
     got_states, out_stamps = set(), {}
     with Reader(bag) as reader:
@@ -129,6 +147,7 @@ def main() -> int:
             elif conn.topic.endswith(("/wrench", "/contact_wrench")):
                 h = ts.deserialize_cdr(raw, conn.msgtype).header.stamp
                 out_stamps.setdefault(conn.topic, []).append(h.sec * 10**9 + h.nanosec)
+    want += [s for s in extra if t0 <= s <= t1]
     kept = sum(s in got_states for s in want)
     print(f"inputs: {kept} of {len(want)} wheel states sent while recording are in the bag "
           f"({len(want) - kept} lost)")

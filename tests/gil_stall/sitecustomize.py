@@ -1,8 +1,8 @@
 """Fault injection for live tests: put this folder on a process's PYTHONPATH and set
 ``TIRE_GIL_STALL_FILE``; when that file appears, a thread holds the GIL for the seconds the
-file says, then writes ``<file>.done``. The process's middleware threads keep receiving and acknowledging, its Python
-(executor, callbacks, timers) stands still: what a loaded machine, a garbage collection or a
-long first tick does to a node."""
+file says, then writes ``<file>.done``. The process's middleware threads keep receiving and
+acknowledging, its Python (executor, callbacks, timers) stands still: what a loaded machine, a
+garbage collection or a long first tick does to a node."""
 import os
 import sys
 import threading

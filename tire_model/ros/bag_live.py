@@ -63,7 +63,8 @@ def subscription_qos(infos):
 
 class _Topic:
     __slots__ = ("name", "msgtype", "conn", "sub", "received", "written", "lost", "failed",
-                 "reliable", "publishers", "matched", "last_seq", "gaps", "seq_unchecked", "last_source", "left", "setup_gaps")
+                 "reliable", "publishers", "matched", "last_seq", "gaps", "seq_unchecked",
+                 "last_source", "left", "setup_gaps", "settled")
 
     def __init__(self, name, msgtype):
         self.name, self.msgtype = name, msgtype
@@ -71,7 +72,8 @@ class _Topic:
         self.received = self.written = self.lost = self.failed = 0
         self.reliable, self.publishers, self.matched = False, 0, 0
         self.last_seq, self.gaps, self.seq_unchecked = None, 0, 0
-        self.setup_gaps = 0           # gaps before every topic was matched ("recording")
+        self.setup_gaps = 0           # gaps before this subscription matched its publishers
+        self.settled = False
         self.last_source = 0          # source timestamp of the newest message taken [ns]
         self.left = False             # messages were left queued when recording stopped
 
@@ -196,11 +198,13 @@ def record(args) -> int:
                 live = [t for t in topics.values() if t is not None]
                 for t in live:
                     t.matched = t.sub.get_publisher_count()
-                if not ready and live and all(t.matched >= t.publishers for t in live) and \
+                    if not t.settled and t.matched >= t.publishers:
+                        # losses while this subscription was still being matched
+                        t.settled = True
+                        t.setup_gaps, t.gaps, t.lost = max(t.gaps, t.lost), 0, 0
+                if not ready and live and all(t.settled for t in live) and \
                         (not wanted_fixed or wanted_fixed <= set(topics)):
                     ready = True
-                    for t in live:   # losses while subscriptions were still being matched
-                        t.setup_gaps, t.gaps, t.lost = max(t.gaps, t.lost), 0, 0
                     _say(f"tire-bag record: recording {len(live)} topics -> {args.out_bag}")
                 if started is None and (ready or now > deadline):
                     started = now
@@ -243,7 +247,7 @@ def record(args) -> int:
                 else "")
              + (f", {t.failed} write failures" if t.failed else "")
              + (", messages LEFT in its queue at the end" if t.left else "")
-             + (f" ({t.setup_gaps} lost while subscribing, before 'recording')"
+             + (f" ({t.setup_gaps} lost while subscribing, before it matched every publisher)"
                 if t.setup_gaps else "")
              + (f" ({t.seq_unchecked} received while several publishers were matched: "
                 f"their losses are not counted)" if t.seq_unchecked else ""))
