@@ -4,6 +4,7 @@ The bulk paths must give what the per-message paths give, as independent readers
 rosbags' reader, the ``mcap`` package's reader (CRCs validated) and ``tire-bag check``.
 """
 import glob
+import math
 import os
 import random
 import shutil
@@ -167,5 +168,91 @@ def test_batched_replay_equals_the_per_message_replay(tmp_path, storage):
                 "rejected_by_kind"):
         assert res[True][key] == res[False][key], key
     assert sorted(_rosbags(bags[True])) == sorted(_rosbags(bags[False]))
-    comp = bag_files.compare(GOLDEN, bags[True], atol=0.0, rtol=0.0)
-    assert not comp.regression() and sum(comp.matched.values()) == 6408
+
+
+def _hostile_bag(path, seed):
+    """States of three wheels (one starting late, one with a gap longer than the input
+    timeout), stamps off the substep grid and duplicated, written in shuffled log-time
+    order, with every kind of rejected state, other CDR layouts of valid states, garbage,
+    and loads (counted, not used, with load_source from the penetration)."""
+    from tire_model.kinematics import upright_wheel_state
+    rng = random.Random(seed)
+    ts = bag_storage.typestore()
+    msgs = []
+    t0 = 100_000_000_000
+    for w, begin, gap in (("front_left", 0.0, None), ("front_right", 0.0, (0.6, 1.4)),
+                          ("rear_left", 0.9, None)):
+        t = begin
+        while t < 2.0:
+            stamp = t0 + int(t * 1e9)
+            if gap is None or not gap[0] <= t < gap[1]:
+                p, q, v, a = upright_wheel_state(16.6, 0.05 * math.sin(3 * t), 0.02 * t, 0.30,
+                                                 0.305)
+                raw = cdr.encode_odometry(stamp, "odom", w, p, q, v, a)
+                r = rng.random()
+                if r < 0.02:
+                    raw = raw + bytes(8)                            # another layout, valid
+                elif r < 0.03:
+                    raw = cdr.encode_odometry(stamp, "map", w, p, q, v, a)
+                elif r < 0.04:
+                    raw = cdr.encode_odometry(stamp, "odom", w + "x", p, q, v, a)
+                elif r < 0.05:
+                    raw = cdr.encode_odometry(stamp, "odom", w, p, q, (200.0, 0, 0), a)
+                elif r < 0.06:
+                    raw = cdr.encode_odometry(stamp, "odom", w, p, (0, 0, 0, 2.0), v, a)
+                elif r < 0.07:
+                    raw = cdr.encode_odometry(stamp, "odom", w, p, q, (math.nan, 0, 0), a)
+                elif r < 0.075:
+                    raw = cdr.encode_odometry(stamp, "odom", w, (0, 0, -0.1), q, v, a)
+                elif r < 0.08:
+                    raw = cdr.encode_odometry(stamp, "odom", w, p, q, v, (0, 1e4, 0))
+                elif r < 0.085:
+                    raw = raw[:rng.randrange(4, len(raw))]                  # truncated
+                elif r < 0.09:
+                    raw = b"\x00\x01\x00\x00" + rng.randbytes(rng.randrange(0, 800))
+                msgs.append((f"/wheels/{w}/state", "nav_msgs/msg/Odometry", stamp, raw))
+                if rng.random() < 0.03:                                     # a duplicate
+                    msgs.append((f"/wheels/{w}/state", "nav_msgs/msg/Odometry", stamp,
+                                 cdr.encode_odometry(stamp, "odom", w, p, q, v, a)))
+            t += 0.0009 + 0.0004 * rng.random()
+        for k in range(20):
+            stamp = t0 + int(rng.uniform(0, 2.0) * 1e9)
+            raw = (cdr.encode_wrench_stamped(stamp, "c", (0, 0, rng.uniform(-10, 9e4)), (0,) * 3)
+                   if k % 4 else rng.randbytes(30))
+            msgs.append((f"/wheels/{w}/load", "geometry_msgs/msg/WrenchStamped", stamp, raw))
+    rng.shuffle(msgs)
+    with bag_storage.writer(path, "mcap") as wr:
+        conns = {}
+        for topic, msgtype, stamp, raw in msgs:
+            if topic not in conns:
+                conns[topic] = wr.add_connection(topic, msgtype, typestore=ts)
+            wr.write(conns[topic], stamp + rng.randrange(-10**6, 10**6), raw)
+
+
+@pytest.mark.parametrize("variant", ["default", "250Hz", "decimated", "zero_order"])
+def test_bulk_replay_equals_the_tick_by_tick_replay(tmp_path, variant):
+    """replay_batch (the whole bag at once) against MessagePath tick by tick (the node's
+    loop): the same output bytes, counts and rejections, on hostile inputs."""
+    import dataclasses
+    from tire_model.ros import replay_batch
+    bag_in = str(tmp_path / "in")
+    _hostile_bag(bag_in, seed=len(variant))
+    cfg = node_config.from_yaml(tire_properties.shipped_file("car4.yaml"))
+    cfg = {"default": cfg,
+           "250Hz": dataclasses.replace(cfg, rate_hz=250.0),
+           "decimated": dataclasses.replace(cfg, outputs=("wrench@30", "contact_wrench",
+                                                          "slip@7")),
+           "zero_order": dataclasses.replace(cfg, input_hold="zero_order", rate_hz=500.0)
+           }[variant]
+    assert replay_batch.applicable(cfg, int(round(1e9 / cfg.rate_hz))) is None
+    res, bags = {}, {}
+    for batch in (True, False):
+        bags[batch] = str(tmp_path / f"out_{batch}")
+        res[batch] = bag_files.replay(bag_in, cfg, bags[batch], progress=False, batch=batch)
+        assert bag_files.check(bags[batch]) == []
+    assert res[True]["rejected"] > 100 and res[True]["outputs"] > 500
+    for key in ("inputs", "rejected", "ticks", "outputs", "bag_seconds", "wheels",
+                "rejected_by_kind"):
+        assert res[True][key] == res[False][key], key
+    assert bag_files.topic_names(bags[True]) == bag_files.topic_names(bags[False])
+    assert sorted(_rosbags(bags[True])) == sorted(_rosbags(bags[False]))

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import node_config
-from . import bag_storage, cdr
+from . import bag_storage, cdr, replay_batch
 from ..node_config import NodeConfig
 from .messages import MessagePath
 
@@ -54,25 +54,36 @@ BATCH = 20000        # output messages handed to the writer at once
 
 
 def _read_inputs(reader, conns, batch: bool):
-    """(connection, log time, raw bytes) of the messages of ``conns`` in the reader's order.
+    """The messages of ``conns`` in the reader's order: (connection index, log times,
+    buf, starts, lengths) with message i at ``buf[starts[i]:starts[i] + lengths[i]]``.
 
     ``batch``: read the mcap chunks in bulk (tire_model.ros.bag_fast.read_messages) when
-    the bag is one plain indexed mcap file whose message counts match its metadata; else,
-    and for sqlite3, message by message through rosbags (which also reports damage)."""
-    if batch and conns and reader.path and _storage_id(reader.path) == "mcap":
+    the bag is one plain mcap file whose message counts match its metadata; else, and for
+    sqlite3, message by message through rosbags (which also reports damage)."""
+    index = {c.id: k for k, c in enumerate(conns)}
+    if batch and conns and _storage_id(reader.path) == "mcap":
         from . import bag_fast
         files = [f for f in os.listdir(reader.path) if f.endswith(".mcap")]
         got = bag_fast.read_messages(os.path.join(reader.path, files[0]),
                                      [c.id for c in conns]) if len(files) == 1 else None
         if got is not None:
             buf, cids, times, starts, lengths = got
-            by_id = {c.id: c for c in conns}
             counts = dict(zip(*np.unique(cids, return_counts=True)))
             if all(int(counts.get(c.id, 0)) == c.msgcount for c in conns):
-                data = buf.tobytes()
-                return [(by_id[c], t, data[s:s + n]) for c, t, s, n in
-                        zip(cids.tolist(), times.tolist(), starts.tolist(), lengths.tolist())]
-    return [(c, t, bytes(raw)) for c, t, raw in reader.messages(connections=conns)]
+                lut = np.zeros(65536, dtype=np.int64)
+                lut[[c.id for c in conns]] = np.arange(len(conns))
+                return lut[cids], times, buf, starts, lengths
+    which, times, raws = [], [], []
+    for c, t, raw in reader.messages(connections=conns):
+        which.append(index[c.id])
+        times.append(t)
+        raws.append(bytes(raw))
+    lengths = np.fromiter(map(len, raws), dtype=np.int64, count=len(raws))
+    starts = np.zeros(len(raws), dtype=np.int64)
+    if len(raws):
+        np.cumsum(lengths[:-1], out=starts[1:])
+    return (np.array(which, dtype=np.int64), np.array(times, dtype=np.uint64),
+            np.frombuffer(b"".join(raws), dtype=np.uint8), starts, lengths)
 
 
 def _storage_id(bag: str) -> str | None:
@@ -81,20 +92,19 @@ def _storage_id(bag: str) -> str | None:
 
 
 class _Outputs:
-    """Output messages collected and handed to the writer in batches (``batch``), or written
-    one by one (the per-message path, kept for comparison: bench/bench_replay.py)."""
+    """Output messages of the tick-by-tick replay, handed to the writer in batches
+    (``batch``) or written one by one (the per-message path, kept for comparison)."""
 
-    def __init__(self, out, batch: bool):
+    def __init__(self, out, batch: bool, conn_of: dict):
         self.out, self.batch = out, batch
-        self.conns, self.index = [], {}
+        self.conns = list(conn_of.values())
+        self.index = {key: k for k, key in enumerate(conn_of)}
         self.which, self.times, self.raw = [], [], []
         self.written = 0
 
-    def connection(self, key, conn) -> None:
-        self.index[key] = len(self.conns)
-        self.conns.append(conn)
-
     def add(self, key, stamp: int, raw: bytes) -> None:
+        if key not in self.index:
+            return
         self.written += 1
         if not self.batch:
             self.out.write(self.conns[self.index[key]], stamp, raw)
@@ -115,6 +125,42 @@ class _Outputs:
         self.out.write_batch(self.conns, np.array(self.which, dtype=np.int64),
                              np.array(self.times, dtype=np.int64), data, starts, lengths)
         self.which, self.times, self.raw = [], [], []
+
+
+def _replay_ticks(path, ticks, order, is_state, wheel_of, stamps, raw_of, wheels, sink,
+                  progress) -> int:
+    """The replay tick by tick: each input fed to ``path`` when its tick comes, the grid
+    advanced, the outputs written (as the node does on /clock)."""
+    shown = [-5]
+    feed, stamps = order.tolist(), stamps.tolist()
+    nxt = 0
+
+    def write_outputs():
+        stamp = path.grid.model_ns
+        for w, kind, raw in path.outputs():
+            sink.add((w, kind), stamp, raw)
+    for k, now in enumerate(ticks):
+        while nxt < len(feed) and stamps[feed[nxt]] <= now:
+            i = feed[nxt]
+            w = wheels[wheel_of[i]]
+            if is_state[i]:
+                path.on_state(w, raw_of(i), now)
+                # lock-step (README "Co-simulation"): as the node, after every input
+                if path.lockstep and path.advance_lockstep() > 0:
+                    write_outputs()
+            else:
+                path.on_load(w, raw_of(i))
+            nxt += 1
+        if path.lockstep:
+            continue
+        n = path.advance_to(now)
+        if progress and len(ticks) > 2000:
+            _progress("tire-bag replay: model", k + 1, len(ticks), shown)
+        if n <= 0:
+            continue
+        write_outputs()
+    sink.flush()
+    return sink.written
 
 
 def replay(in_bag: str, cfg: NodeConfig, out_bag: str, storage: str = "mcap",
@@ -154,87 +200,105 @@ def replay(in_bag: str, cfg: NodeConfig, out_bag: str, storage: str = "mcap",
     started = time.perf_counter()
     conns = [c for c in reader.connections if c.topic in topic_of]
     total = sum(c.msgcount for c in conns)
-    inputs = []       # (stamp, order, wheel, kind, decoded or raw)
-    raw_inputs = []
-    shown = [-5]
     try:
-        messages = _read_inputs(reader, conns, batch)
+        which, logtimes, buf, starts, lengths = _read_inputs(reader, conns, batch)
     finally:
         reader.close()
-    for i, (conn, logtime, raw) in enumerate(messages):
-        w, kind, prefix = topic_of[conn.topic]
-        if with_inputs:
-            raw_inputs.append((conn.topic, conn.msgtype, logtime, raw))
-        if kind == "state":
-            decoded = path.decode_state(raw)
-            stamp = decoded[0] if decoded is not None else logtime
-            inputs.append((stamp, i, w, kind, decoded, prefix))
+    n = len(which)
+
+    def raw_of(i: int) -> bytes:
+        return buf[starts[i]:starts[i] + lengths[i]].tobytes()
+    c_wheel = np.array([wheels.index(topic_of[c.topic][0]) for c in conns], dtype=np.int64)
+    c_state = np.array([topic_of[c.topic][1] == "state" for c in conns], dtype=np.bool_)
+    wheel_of, is_state = c_wheel[which], c_state[which]
+    # wheel states in the fixed layout: checked and made samples in one compiled call
+    plain, fixed, stamps, rows = replay_batch.decode_states(
+        cfg, tir, np.where(is_state, wheel_of, -1), buf, starts, lengths)
+    decodable = fixed.copy()
+    for i in np.flatnonzero(~fixed).tolist():    # other layouts and loads: one by one
+        if is_state[i]:
+            decoded = path.decode_state(raw_of(i))
+            decodable[i] = decoded is not None
+            stamps[i] = decoded[0] if decoded is not None else int(logtimes[i])
         else:
             try:
-                stamp = cdr.decode_wrench_stamped(raw)[0]
+                stamps[i] = cdr.decode_wrench_stamped(raw_of(i))[0]
             except cdr.CdrError:
-                stamp = logtime
-            inputs.append((stamp, i, w, kind, raw, prefix))
-        if progress and total > 2000:
-            _progress("tire-bag replay: read ", i + 1, total, shown)
-    del messages
+                stamps[i] = int(logtimes[i])
     # inputs in stamp order, fed as their time comes (as they reach a node)
-    inputs.sort(key=lambda x: (x[0], x[1]))
-    prefix_of = {x[2]: x[5] for x in inputs if x[3] == "state"}
-    stamps = [x[0] for x in inputs if x[3] == "state" and x[4] is not None]
-    if not stamps:
+    order = np.lexsort((np.arange(n), stamps))
+    # each wheel's outputs in the namespace of its last state input
+    states = order[is_state[order]]
+    _, first_at = np.unique(wheel_of[states], return_index=True)
+    prefix_of = {}
+    for k in wheel_of[states[np.sort(first_at)]].tolist():
+        mine = states[wheel_of[states] == k]
+        prefix_of[wheels[k]] = topic_of[conns[which[mine[-1]]].topic][2]
+    good = is_state & decodable
+    if not good.any():
         raise BagError(f"{in_bag}: no wheel state for the wheels {', '.join(wheels)}")
-    first, last = min(stamps), max(stamps)
+    first, last = int(stamps[good].min()), int(stamps[good].max())
     period = int(round(1e9 / cfg.rate_hz))
     t = -(-first // period) * period
     ticks = range(t, last + 1, period)
-    next_input = 0
+    feed_tick = np.maximum(0, -(-(stamps - t) // period))
+    order = order[feed_tick[order] < len(ticks)]      # never fed: after the last tick
+    kinds = [k for k in OUTPUTS if k in getattr(cfg, "output_rates", OUTPUTS)]
+    bulk = batch and replay_batch.applicable(cfg, period) is None
     out = _writer(out_bag, storage)
     ts = typestore()
     with out:
-        sink = _Outputs(out, batch)
+        conn_of = {}
         for w, prefix in prefix_of.items():
-            for kind, msgtype in OUTPUTS.items():
-                sink.connection((w, kind), out.add_connection(f"{prefix}wheels/{w}/{kind}",
-                                                              msgtype, typestore=ts))
-        for topic, msgtype, logtime, raw in raw_inputs:
-            if topic not in sink.index:
-                sink.connection(topic, out.add_connection(topic, msgtype, typestore=ts))
-            sink.add(topic, logtime, raw)
-        sink.flush()
-        sink.written = 0                 # "outputs" counts the model's messages
-        del raw_inputs
-        shown = [-5]
-
-        def write_outputs():
-            stamp = path.grid.model_ns
-            for w, encoded in path.encoded_outputs():
-                for kind, raw in encoded.items():
-                    sink.add((w, kind), stamp, raw)
-        for k, now in enumerate(ticks):
-            while next_input < len(inputs) and inputs[next_input][0] <= now:
-                _, _, w, kind, data, _ = inputs[next_input]
-                if kind == "state":
-                    path.add_state(w, data, now)
-                    # lock-step (README "Co-simulation"): as the node, after every input
-                    if path.lockstep and path.advance_lockstep() > 0:
-                        write_outputs()
-                else:
-                    path.on_load(w, data)
-                next_input += 1
-            if path.lockstep:
-                continue
-            n = path.advance_to(now)
-            if progress and len(ticks) > 2000:
-                _progress("tire-bag replay: model", k + 1, len(ticks), shown)
-            if n <= 0:
-                continue
-            write_outputs()
-        sink.flush()
+            for kind in kinds:
+                conn_of[(w, kind)] = out.add_connection(f"{prefix}wheels/{w}/{kind}",
+                                                        OUTPUTS[kind], typestore=ts)
+        if with_inputs:
+            present = np.unique(which).tolist()          # in the order of first appearance
+            present.sort(key=lambda k: int(np.argmax(which == k)))
+            in_conns = [out.add_connection(conns[k].topic, conns[k].msgtype, typestore=ts)
+                        for k in present]
+            lut = np.zeros(len(conns), dtype=np.int64)
+            lut[present] = np.arange(len(present))
+            for a in range(0, n, BATCH):
+                sl = slice(a, a + BATCH)
+                out.write_batch(in_conns, lut[which[sl]], logtimes[sl].astype(np.int64), buf,
+                                starts[sl], lengths[sl])
+        if bulk:          # the whole bag at once (replay_batch: the same rules and bytes)
+            feed = order[~plain[order]].tolist()
+            accepted = {}
+            for i in feed:                # loads, other layouts, rejections: the node's path
+                w = wheels[wheel_of[i]]
+                if not is_state[i]:
+                    path.on_load(w, raw_of(i))
+                    continue
+                sample = path.on_state(w, raw_of(i), ticks[feed_tick[i]])
+                if sample is not None:
+                    accepted[i] = sample
+            samples = {}
+            pos = np.empty(n, dtype=np.int64)
+            pos[order] = np.arange(len(order))
+            for k, w in enumerate(wheels):
+                mine = order[(wheel_of[order] == k) & is_state[order]]
+                ok = mine[plain[mine]]
+                path.stats[w].received += len(ok)
+                extra = [i for i in accepted if wheel_of[i] == k]
+                idx = np.concatenate([ok, np.array(extra, dtype=np.int64)])
+                idx = idx[np.argsort(pos[idx], kind="stable")]
+                st = stamps[idx].copy()
+                r = rows[idx].copy()
+                for q, i in enumerate(idx.tolist()):
+                    if i in accepted:
+                        st[q], r[q] = accepted[i].stamp_ns, accepted[i].row
+                samples[w] = (st, r)
+            written = replay_batch.run(path, cfg, tir, samples, ticks, out, conn_of)
+        else:             # tick by tick through the node's message path
+            written = _replay_ticks(path, ticks, order, is_state, wheel_of, stamps, raw_of,
+                                    wheels, _Outputs(out, batch, conn_of), progress)
     elapsed = time.perf_counter() - started
     rejected = sum(st.rejected_total for st in path.stats.values())
-    return {"inputs": len(inputs), "rejected": rejected, "ticks": len(ticks),
-            "outputs": sink.written, "seconds": elapsed,
+    return {"inputs": n, "rejected": rejected, "ticks": len(ticks),
+            "outputs": written, "seconds": elapsed,
             "bag_seconds": (last - first) * 1e-9,
             "wheels": sorted(prefix_of),
             "rejected_by_kind": {w: dict(st.rejected) for w, st in path.stats.items()

@@ -1,0 +1,283 @@
+"""``tire-bag replay`` over a whole bag at once: the node's rules, without a Python call per tick.
+
+A replay sees every input in time (fed in stamp order as its tick comes), so the grid rules
+of :class:`~tire_model.tire_grid.TireGrid` reduce to: the substeps run on the grid from the
+first input on, each wheel's input of the substep ending at t is its newest sample stamped
+<= t, and a tick's outputs are every wheel's last output. That is computed here for all
+ticks at once:
+
+- wheel states in a fixed layout are checked and turned into sample rows by one compiled
+  call (:func:`decode_states`: ``cdr.OdometryLayout``'s test, then
+  ``tire_grid.wheel_sample_row``, the node's own); every other state goes through
+  :meth:`MessagePath.on_state`, which accepts or rejects it with its message;
+- the grid's schedule (:func:`schedule`) is TireGrid.advance_to's arithmetic per tick;
+  each wheel's input of every substep is found by one ``searchsorted``;
+- one compiled loop steps the tyres tick by tick with the batched core (``batch.advance``)
+  and keeps each tick's outputs;
+- the outputs are computed by ``tire_grid.output_values`` and encoded with the layout of
+  ``cdr.OutputEncoder`` (its loop, ``cdr._scatter``), the node's; the decimated kinds
+  (``outputs: kind@HZ``) follow MessagePath.outputs' windows of model time;
+- the messages go to the writer in one ``write_batch`` per block of ticks.
+
+Not done here (the replay result does not report it): the count of outputs whose inputs
+were limited to the .tir ranges (``/diagnostics`` ``limited_outputs`` of a node).
+
+:func:`applicable` says when this holds; otherwise bag_files.replay runs tick by tick
+through MessagePath (lock-step, prescribed loads, a clock that would jump, buffers that
+could overflow). tests/test_bag_batch.py checks both ways give the same bytes.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .. import node_config
+from ..batch import TireBatch, advance
+from ..jit import njit
+from ..node_config import OUTPUT_KINDS
+from ..tire_grid import (LIMITS, N_SAMPLE, N_VALUES, SLIP_FIELDS, V_SLIP, TireGrid,
+                         limits_row, output_values, wheel_sample_row)
+from ..transient import N_INPUT, N_OUTPUT, O_FX
+from . import cdr
+from .cdr import _scatter
+
+
+def applicable(cfg, period_ns: int) -> str | None:
+    """None if a replay of ``cfg`` at ticks ``period_ns`` apart can run in bulk, else why
+    not."""
+    sub = int(round(cfg.substep_s * 1e9))
+    if cfg.mode == "lockstep":
+        return "lock-step"
+    if cfg.load_source == "topic":
+        return "prescribed loads"
+    if period_ns + sub > int(round(cfg.max_catchup_s * 1e9)):
+        return "ticks about max_catchup_s apart (the grid would restart)"
+    if period_ns // sub + 3 >= TireGrid.MAX_SAMPLES:
+        return "more substeps per tick than the input buffer holds"
+    return None
+
+
+# --- wheel states ----------------------------------------------------------------------------
+def decode_states(cfg, tir, wheel_of: np.ndarray, buf, starts, lengths):
+    """(plain, fixed, stamps, rows) of the wheel states ``buf[starts[i]:starts[i] +
+    lengths[i]]`` of wheels ``cfg.wheel_names[wheel_of[i]]``: ``fixed[i]`` the message has
+    its wheel's fixed layout (cdr.OdometryLayout, frames included), then ``stamps[i]`` is
+    its stamp [ns]; ``plain[i]`` it also passes the input limits, and ``rows[i]`` is its
+    sample row (tire_grid.wheel_sample_row)."""
+    n = len(starts)
+    stamps = np.zeros(n, dtype=np.int64)
+    rows = np.zeros((n, N_SAMPLE))
+    verdict = np.full(n, -1, dtype=np.int64)
+    lim = limits_row(LIMITS)
+    for w, wc in enumerate(cfg.wheels):
+        idx = np.flatnonzero(wheel_of == w)
+        if not len(idx):
+            continue
+        lay = cdr.OdometryLayout(cfg.world_frame, wc.frame)
+        _states(buf, starts[idx], lengths[idx], lay.size,
+                np.frombuffer(lay.frame, np.uint8), lay.frame_end,
+                np.frombuffer(lay.child, np.uint8), lay.child_at, lay.pose_at,
+                lay.N_VALUES, lay.I_TWIST, float(tir[wc.name].UNLOADED_RADIUS),
+                float(cfg.road_height), lim, idx, stamps, rows, verdict)
+    return verdict == 0, verdict >= 0, stamps, rows
+
+
+@njit
+def _states(buf, starts, lengths, size, frame, frame_end, child, child_at, pose_at,
+            n_values, i_twist, radius, road, lim, idx, stamps, rows, verdict):
+    """cdr.OdometryLayout.read's test and tire_grid.wheel_sample_row for many messages."""
+    values = np.empty(n_values)
+    vb = values.view(np.uint8)
+    for j in range(len(starts)):
+        s, i = starts[j], idx[j]
+        if lengths[j] != size or buf[s] != 0 or buf[s + 1] != 1:
+            continue
+        same = True
+        for c in range(len(frame)):
+            if buf[s + 12 + c] != frame[c]:
+                same = False
+        for c in range(len(child)):
+            if buf[s + child_at + c] != child[c]:
+                same = False
+        if not same:
+            continue
+        sec = np.int64(buf[s + 4]) | (np.int64(buf[s + 5]) << 8) | \
+            (np.int64(buf[s + 6]) << 16) | (np.int64(buf[s + 7]) << 24)
+        if sec >= 2**31:
+            sec -= 2**32
+        nsec = np.int64(buf[s + 8]) | (np.int64(buf[s + 9]) << 8) | \
+            (np.int64(buf[s + 10]) << 16) | (np.int64(buf[s + 11]) << 24)
+        stamps[i] = sec * 1_000_000_000 + nsec
+        vb[:] = buf[s + pose_at:s + pose_at + 8 * n_values]
+        verdict[i] = wheel_sample_row(values, i_twist, radius, road, math.nan, lim, rows[i])
+
+
+# --- the grid --------------------------------------------------------------------------------
+def schedule(first_ns: list, ticks, sub: int, max_catchup: int):
+    """TireGrid.advance_to over ``ticks`` for inputs that arrive in time (no clock jump:
+    :func:`applicable`): (model time at the first substep run [ns], substeps run in each
+    tick). ``first_ns[j]``: the earliest stamp of an accepted sample fed by tick j (None:
+    none yet)."""
+    model, start, counts = None, None, []
+    for j, now in enumerate(ticks):
+        n = 0
+        if start is None:
+            first = first_ns[j]
+            if first is None:                # nothing to step yet: the grid moves along
+                model = now - now % sub
+            else:
+                lower = (now - now % sub) - (max_catchup - max_catchup % sub) \
+                    if model is None else model
+                model = start = max(lower, (-(-first // sub) - 1) * sub)
+        if start is not None:
+            n = (now - model) // sub
+            model += n * sub
+        counts.append(n)
+    return start, counts
+
+
+BLOCK = 8192          # ticks computed and written at once (bounds the memory of a long bag)
+
+
+def run(path, cfg, tir, samples, ticks, out, conn_of) -> int:
+    """Step the tyres over ``ticks`` and write the node's outputs; returns how many.
+
+    ``samples``: {wheel: (stamps [ns], sample rows)} of the accepted wheel states in the
+    order they are fed (stamp order). ``out``: the bag writer (``write_batch``);
+    ``conn_of``: {(wheel, kind): connection} of the kinds written."""
+    wheels = cfg.wheel_names
+    n_w, sub = len(wheels), int(round(cfg.substep_s * 1e9))
+    n_t = len(ticks)
+    # the earliest accepted stamp fed by each tick (the grid starts at the first one)
+    first = [None] * n_t
+    t0, period = ticks.start, ticks.step
+    for st, _ in samples.values():
+        if len(st):
+            j = max(0, -(-(int(st[0]) - t0) // period))
+            if j < n_t and (first[j] is None or st[0] < first[j]):
+                first[j] = int(st[0])
+    acc = None
+    for j in range(n_t):
+        if first[j] is not None and (acc is None or first[j] < acc):
+            acc = first[j]
+        first[j] = acc
+    start, counts = schedule(first, ticks, sub, int(round(cfg.max_catchup_s * 1e9)))
+    if start is None:
+        return 0
+    counts = np.array(counts, dtype=np.int64)
+    ends = start + sub * np.cumsum(counts)          # model time after each tick
+    tires = node_config.make_tires(cfg, tir)
+    b = TireBatch([tires[w] for w in wheels])
+    b.fresh[:] = True
+    enc = cdr.OutputEncoder([(w.frame, f"{w.name}_contact") for w in cfg.wheels],
+                            ",".join(SLIP_FIELDS), len(SLIP_FIELDS))
+    rates = cfg.output_rates
+    kinds = [(k, OUTPUT_KINDS.index(k), int(round(1e9 / rates[k])) if rates[k] else 0)
+             for k in OUTPUT_KINDS if k in rates]
+    spans = np.array(enc.spans, dtype=np.int64)               # [wheel, kind, (start, end)]
+    conns = list(conn_of.values())
+    conn_at = np.full((n_w, len(kinds)), -1, dtype=np.int64)  # -1: a wheel without inputs
+    for q, (k, _, _) in enumerate(kinds):
+        for i, w in enumerate(wheels):
+            if (w, k) in conn_of:
+                conn_at[i, q] = list(conn_of).index((w, k))
+    last_slot = np.full((n_w, len(kinds)), -1, dtype=np.int64)
+    rows = [samples[w][1] if w in samples else np.zeros((0, N_SAMPLE)) for w in wheels]
+    stamps = [samples[w][0] if w in samples else np.zeros(0, np.int64) for w in wheels]
+    written, k_done = 0, 0
+    for j0 in range(0, n_t, BLOCK):
+        c = counts[j0:j0 + BLOCK]
+        n_sub = int(c.sum())
+        t_sub = start + sub * np.arange(k_done + 1, k_done + n_sub + 1, dtype=np.int64)
+        k_done += n_sub
+        inputs = np.zeros((n_sub, n_w, N_INPUT))
+        active = np.zeros((n_sub, n_w), dtype=np.bool_)
+        chosen = np.full((n_sub, n_w), -1, dtype=np.int64)
+        for i in range(n_w):
+            k = np.searchsorted(stamps[i], t_sub, side="right") - 1   # newest stamped <= t
+            have = k >= 0
+            chosen[:, i], active[:, i] = k, have
+            inputs[have, i] = rows[i][k[have], :N_INPUT]
+        rec = np.empty((len(c), n_w, N_OUTPUT))
+        used = np.full((len(c), n_w), -1, dtype=np.int64)
+        _advance_ticks(b.coeffs, b.pure, b.settings, b.state, inputs, active,
+                       sub * 1e-9, b.out, b.stepped, b.resets, b.fresh, c, chosen, rec, used)
+        # a tick's outputs: every wheel that has a sample, unless its last step left the
+        # reals (reset, no output): as TireGrid._run and MessagePath.outputs
+        live = (used >= 0) & ~np.isnan(rec[:, :, O_FX]) & (c > 0)[:, None]
+        tj, wi = np.nonzero(live)
+        if not len(tj):
+            continue
+        model = ends[j0 + tj]
+        srow = np.empty((len(tj), N_SAMPLE))
+        for i in range(n_w):
+            m = wi == i
+            srow[m] = rows[i][used[tj[m], i]]
+        values = np.empty((len(tj), N_VALUES))
+        output_values(rec[tj, wi], srow, np.arange(len(tj), dtype=np.int64), 0.0, values)
+        values[:, V_SLIP] = model * 1e-9
+        width = len(enc.buf)
+        frames = np.empty((len(c), width), dtype=np.uint8)
+        frames[:] = np.frombuffer(bytes(enc.buf), dtype=np.uint8)
+        _encode_ticks(values, tj, wi, model, frames.view(np.float64),
+                      frames.view(np.uint32), enc._stamp_at, enc._value_at, enc._n)
+        # which (tick, wheel, kind) is written: every kind listed, the decimated ones at
+        # the first output of each window of model time (MessagePath.outputs)
+        pub = np.zeros((len(tj), len(kinds)), dtype=np.bool_)
+        for q, (_, _, window) in enumerate(kinds):
+            if not window:
+                pub[:, q] = True
+                continue
+            slot = model // window
+            for i in range(n_w):
+                m = np.flatnonzero(wi == i)
+                if not len(m):
+                    continue
+                s_i = slot[m]
+                prev = np.concatenate([[last_slot[i, q]], s_i[:-1]])
+                pub[m, q] = s_i != prev
+                last_slot[i, q] = s_i[-1]
+        r, q = np.nonzero(pub)                 # output r, kind q: tick-major, wheel, kind
+        kn = np.array([k for _, k, _ in kinds], dtype=np.int64)[q]
+        starts = tj[r] * width + spans[wi[r], kn, 0]
+        lengths = spans[wi[r], kn, 1] - spans[wi[r], kn, 0]
+        out.write_batch(conns, conn_at[wi[r], q], model[r], frames.reshape(-1), starts,
+                        lengths)
+        written += len(r)
+    return written
+
+
+@njit
+def _advance_ticks(coeffs, pure, settings, state, inputs, active, dt, out, stepped, resets,
+                   fresh, counts, chosen, rec, used):
+    """batch.advance tick by tick: after tick j, every wheel's last output in ``rec[j]``
+    and the sample its last step used in ``used[j]`` (-1: none yet)."""
+    k0 = 0
+    last = np.full(out.shape[0], -1, dtype=np.int64)
+    for j in range(len(counts)):
+        n = counts[j]
+        if n > 0:
+            advance(coeffs, pure, settings, state, inputs[k0:k0 + n], active[k0:k0 + n], dt,
+                    out, stepped, resets, fresh)
+            for i in range(out.shape[0]):
+                if chosen[k0 + n - 1, i] >= 0:
+                    last[i] = chosen[k0 + n - 1, i]
+            k0 += n
+        rec[j] = out
+        used[j] = last
+
+
+@njit
+def _encode_ticks(values, tj, wi, model, f64, u32, stamp_at, value_at, n):
+    """cdr.OutputEncoder.encode (its loop, cdr._scatter) of output r (wheel wi[r], values
+    ``values[r]``) into the messages of tick frame tj[r]."""
+    n_w = stamp_at.shape[0]
+    scratch = np.empty((n_w, values.shape[1]))
+    wheel = np.empty(1, dtype=np.int64)
+    for r in range(len(tj)):
+        sec = model[r] // 1_000_000_000
+        wheel[0] = wi[r]
+        scratch[wi[r]] = values[r]
+        _scatter(scratch, wheel, sec, model[r] - sec * 1_000_000_000, f64[tj[r]], u32[tj[r]],
+                 stamp_at, value_at, n)
