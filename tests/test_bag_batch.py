@@ -168,6 +168,8 @@ def test_batched_replay_equals_the_per_message_replay(tmp_path, storage):
                 "rejected_by_kind"):
         assert res[True][key] == res[False][key], key
     assert sorted(_rosbags(bags[True])) == sorted(_rosbags(bags[False]))
+    comp = bag_files.compare(GOLDEN, bags[True], atol=0.0, rtol=0.0)   # a regression test
+    assert not comp.regression() and sum(comp.matched.values()) == 6408
 
 
 def _hostile_bag(path, seed):
