@@ -87,7 +87,7 @@ def decode_states(cfg, tir, wheel_of: np.ndarray, buf, starts, lengths):
 def _states(buf, starts, lengths, size, frame, frame_end, child, child_at, pose_at,
             n_values, i_twist, radius, road, lim, idx, stamps, rows, verdict):
     """cdr.OdometryLayout.read's test and tire_grid.wheel_sample_row for many messages."""
-    values = np.empty(n_values)
+    values = np.empty(13)
     vb = values.view(np.uint8)
     for j in range(len(starts)):
         s, i = starts[j], idx[j]
@@ -109,8 +109,11 @@ def _states(buf, starts, lengths, size, frame, frame_end, child, child_at, pose_
         nsec = np.int64(buf[s + 8]) | (np.int64(buf[s + 9]) << 8) | \
             (np.int64(buf[s + 10]) << 16) | (np.int64(buf[s + 11]) << 24)
         stamps[i] = sec * 1_000_000_000 + nsec
-        vb[:] = buf[s + pose_at:s + pose_at + 8 * n_values]
-        verdict[i] = wheel_sample_row(values, i_twist, radius, road, math.nan, lim, rows[i])
+        for c in range(56):                      # the pose and the twist (13 doubles)
+            vb[c] = buf[s + pose_at + c]
+        for c in range(48):
+            vb[56 + c] = buf[s + pose_at + 8 * i_twist + c]
+        verdict[i] = wheel_sample_row(values, 7, radius, road, math.nan, lim, rows[i])
 
 
 # --- the grid --------------------------------------------------------------------------------
