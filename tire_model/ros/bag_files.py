@@ -172,9 +172,10 @@ def replay(in_bag: str, cfg: NodeConfig, out_bag: str, storage: str = "mcap",
     1 / rate_hz from the first input stamp on, as a node on ``/clock`` sees them when the
     bag is played with ``tire-bag play --clock``. Returns counts and timings.
 
-    ``batch`` (default): the bag is read and written in bulk (chunks decoded at once,
-    outputs framed by one compiled call: tire_model.ros.bag_fast); ``batch=False`` reads
-    and writes message by message through rosbags. Both write the same messages.
+    ``batch`` (default): the bag is read and written in bulk (tire_model.ros.bag_fast) and,
+    where :func:`replay_batch.applicable`, modelled over all ticks at once
+    (tire_model.ros.replay_batch); ``batch=False``: message by message through rosbags and
+    MessagePath tick by tick, as the node runs. Both write the same messages.
     """
     tir = node_config.load_tires(cfg)
     path = MessagePath(cfg, tir)
@@ -199,7 +200,6 @@ def replay(in_bag: str, cfg: NodeConfig, out_bag: str, storage: str = "mcap",
                        f"{', '.join(wheels)}")
     started = time.perf_counter()
     conns = [c for c in reader.connections if c.topic in topic_of]
-    total = sum(c.msgcount for c in conns)
     try:
         which, logtimes, buf, starts, lengths = _read_inputs(reader, conns, batch)
     finally:
@@ -291,7 +291,7 @@ def replay(in_bag: str, cfg: NodeConfig, out_bag: str, storage: str = "mcap",
                     if i in accepted:
                         st[q], r[q] = accepted[i].stamp_ns, accepted[i].row
                 samples[w] = (st, r)
-            written = replay_batch.run(path, cfg, tir, samples, ticks, out, conn_of)
+            written = replay_batch.run(cfg, tir, samples, ticks, out, conn_of)
         else:             # tick by tick through the node's message path
             written = _replay_ticks(path, ticks, order, is_state, wheel_of, stamps, raw_of,
                                     wheels, _Outputs(out, batch, conn_of), progress)

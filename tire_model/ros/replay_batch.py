@@ -143,7 +143,7 @@ def schedule(first_ns: list, ticks, sub: int, max_catchup: int):
 BLOCK = 8192          # ticks computed and written at once (bounds the memory of a long bag)
 
 
-def run(path, cfg, tir, samples, ticks, out, conn_of) -> int:
+def run(cfg, tir, samples, ticks, out, conn_of) -> int:
     """Step the tyres over ``ticks`` and write the node's outputs; returns how many.
 
     ``samples``: {wheel: (stamps [ns], sample rows)} of the accepted wheel states in the
