@@ -71,6 +71,23 @@ def advance(coeffs, pure, settings, state, inputs, active, dt, out, stepped, res
                 fresh[i] = True
 
 
+@njit
+def advance_groups(coeffs, pure, settings, state, inputs, active, dt, out, stepped, resets,
+                   fresh, counts, record):
+    """:func:`advance` over consecutive groups of ``counts[j]`` substeps (a tick's, a rig's
+    step); after group j every wheel's output row (as ``out``: its last step's) is copied to
+    ``record[j]`` (G, N, N_OUTPUT). One compiled call for a whole run that needs every
+    group's outputs."""
+    k0 = 0
+    for j in range(len(counts)):
+        n = counts[j]
+        if n > 0:
+            advance(coeffs, pure, settings, state, inputs[k0:k0 + n], active[k0:k0 + n], dt,
+                    out, stepped, resets, fresh)
+            k0 += n
+        record[j] = out
+
+
 class TireBatch:
     """The arrays of N tyres for :func:`advance`; ``tires`` keep working one by one."""
 
@@ -98,6 +115,15 @@ class TireBatch:
     def advance(self, inputs: np.ndarray, active: np.ndarray, dt: float) -> None:
         advance(self.coeffs, self.pure, self.settings, self.state, inputs, active, float(dt),
                 self.out, self.stepped, self.resets, self.fresh)
+
+    def advance_groups(self, inputs: np.ndarray, active: np.ndarray, dt: float,
+                       counts: np.ndarray) -> np.ndarray:
+        """:func:`advance_groups`: the outputs (G, N, N_OUTPUT) after each group."""
+        record = np.empty((len(counts), len(self.tires), N_OUTPUT))
+        advance_groups(self.coeffs, self.pure, self.settings, self.state, inputs, active,
+                       float(dt), self.out, self.stepped, self.resets, self.fresh,
+                       np.asarray(counts, dtype=np.int64), record)
+        return record
 
 
 def warm_up() -> float:

@@ -30,7 +30,8 @@ import numpy as np
 from . import magic_formula as mf, tire_properties
 from .kinematics import ContactState, contact_from_slips
 from .tir_reader import TirError
-from .transient import Tire
+from .batch import TireBatch
+from .transient import I_VY, N_INPUT, O_FY, Tire, input_row
 
 COLUMNS = ("t", "alpha", "kappa", "fz", "fx", "fy", "mz", "mx", "my", "alpha_t", "kappa_t")
 V_REPORT = 16.6                      # m/s, report section 4
@@ -150,14 +151,21 @@ def sine_response(params, f: float, speed: float, fz: float, amplitude: float,
     settle = math.ceil(settle / period) * period
     n_settle, n_fit = int(round(settle / dt)), int(round(cycles * period / dt))
     amp = math.tan(amplitude)
-    ts, fys = np.empty(n_fit), np.empty(n_fit)
-    for i in range(n_settle + n_fit):
-        t = i * dt
-        cs = ContactState(vx=speed, vy=speed * amp * math.sin(w * t), omega=speed / re,
-                          gamma=0.0, yaw_rate=0.0, fz=fz)
-        o = tire.step(dt if i else 0.0, cs)
-        if i >= n_settle:
-            ts[i - n_settle], fys[i - n_settle] = t, o.fy
+    n = n_settle + n_fit
+    # the whole run in one compiled call of the batched core (the first step has length
+    # zero, as Tire.step(0.0) gives it); only V_y changes from step to step (math.sin:
+    # numpy's sin may round differently)
+    inputs = np.empty((n, 1, N_INPUT))
+    input_row(ContactState(vx=speed, vy=0.0, omega=speed / re, gamma=0.0, yaw_rate=0.0,
+                           fz=fz), inputs[0, 0])
+    inputs[:, 0] = inputs[0, 0]
+    inputs[:, 0, I_VY] = [speed * amp * math.sin(w * (i * dt)) for i in range(n)]
+    batch = TireBatch([tire])
+    batch.fresh[:] = True
+    out = batch.advance_groups(inputs, np.ones((n, 1), dtype=np.bool_), dt,
+                               np.ones(n, dtype=np.int64))
+    ts = np.array([i * dt for i in range(n_settle, n)])
+    fys = out[n_settle:, 0, O_FY].copy()
     A = np.column_stack((np.ones(n_fit), np.sin(w * ts), np.cos(w * ts)))
     _, a, b = np.linalg.lstsq(A, fys, rcond=None)[0]
     # -Fy_1 = -(a sin + b cos) = g sin(w t + phi)
