@@ -12,8 +12,8 @@ ticks at once:
   :meth:`MessagePath.on_state`, which accepts or rejects it with its message;
 - the grid's schedule (:func:`schedule`) is TireGrid.advance_to's arithmetic per tick;
   each wheel's input of every substep is found by one ``searchsorted``;
-- one compiled loop steps the tyres tick by tick with the batched core (``batch.advance``)
-  and keeps each tick's outputs;
+- one compiled call steps the tyres tick by tick with the batched core and keeps each
+  tick's outputs (``batch.advance_groups``);
 - the outputs are computed by ``tire_grid.output_values`` and encoded with the layout of
   ``cdr.OutputEncoder`` (its loop, ``cdr._scatter``), the node's; the decimated kinds
   (``outputs: kind@HZ``) follow MessagePath.outputs' windows of model time;
@@ -33,12 +33,12 @@ import math
 import numpy as np
 
 from .. import node_config
-from ..batch import TireBatch, advance
+from ..batch import TireBatch
 from ..jit import njit
 from ..node_config import OUTPUT_KINDS
 from ..tire_grid import (LIMITS, N_SAMPLE, N_VALUES, SLIP_FIELDS, V_SLIP, TireGrid,
                          limits_row, output_values, wheel_sample_row)
-from ..transient import N_INPUT, N_OUTPUT, O_FX
+from ..transient import N_INPUT, O_FX
 from . import cdr
 from .cdr import _scatter
 
@@ -202,10 +202,11 @@ def run(cfg, tir, samples, ticks, out, conn_of) -> int:
             have = k >= 0
             chosen[:, i], active[:, i] = k, have
             inputs[have, i] = rows[i][k[have], :N_INPUT]
-        rec = np.empty((len(c), n_w, N_OUTPUT))
+        rec = b.advance_groups(inputs, active, sub * 1e-9, c)
+        # the sample each wheel's last step of a tick used (ticks that run substeps)
         used = np.full((len(c), n_w), -1, dtype=np.int64)
-        _advance_ticks(b.coeffs, b.pure, b.settings, b.state, inputs, active,
-                       sub * 1e-9, b.out, b.stepped, b.resets, b.fresh, c, chosen, rec, used)
+        ran = c > 0
+        used[ran] = chosen[np.cumsum(c)[ran] - 1]
         # a tick's outputs: every wheel that has a sample, unless its last step left the
         # reals (reset, no output): as TireGrid._run and MessagePath.outputs
         live = (used >= 0) & ~np.isnan(rec[:, :, O_FX]) & (c > 0)[:, None]
@@ -249,26 +250,6 @@ def run(cfg, tir, samples, ticks, out, conn_of) -> int:
                         lengths)
         written += len(r)
     return written
-
-
-@njit
-def _advance_ticks(coeffs, pure, settings, state, inputs, active, dt, out, stepped, resets,
-                   fresh, counts, chosen, rec, used):
-    """batch.advance tick by tick: after tick j, every wheel's last output in ``rec[j]``
-    and the sample its last step used in ``used[j]`` (-1: none yet)."""
-    k0 = 0
-    last = np.full(out.shape[0], -1, dtype=np.int64)
-    for j in range(len(counts)):
-        n = counts[j]
-        if n > 0:
-            advance(coeffs, pure, settings, state, inputs[k0:k0 + n], active[k0:k0 + n], dt,
-                    out, stepped, resets, fresh)
-            for i in range(out.shape[0]):
-                if chosen[k0 + n - 1, i] >= 0:
-                    last[i] = chosen[k0 + n - 1, i]
-            k0 += n
-        rec[j] = out
-        used[j] = last
 
 
 @njit
