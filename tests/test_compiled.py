@@ -196,3 +196,19 @@ def test_shape_atan_is_the_formula_to_the_bit():
             got = mf.shape_atan(float(b), e)
             assert (math.isnan(want) and math.isnan(got)) or (
                 want == got and math.copysign(1, want) == math.copysign(1, got)), (b, e)
+
+
+def test_copied_tire_steps_like_the_original(default_params):
+    """Tire.step's compiled entry works on the Tire's own arrays: a deep copy (arrays
+    copied one by one, views not kept) steps to the same output as the original, and
+    stepping the copy leaves the original's state alone."""
+    import copy
+    tire = Tire(default_params)
+    cs = contact_from_slips(12.0, 0.05, 0.04, 0.01, 4500.0, 0.3)
+    tire.step(0.01, cs)
+    twin = copy.deepcopy(tire)
+    before = tire.get_state()
+    b = twin.step(0.01, cs)
+    assert tire.get_state() == before
+    a = tire.step(0.01, cs)
+    assert a.as_dict() == b.as_dict() and a.fy != 0.0

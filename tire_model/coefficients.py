@@ -109,6 +109,12 @@ class Coefficients:
         raise AttributeError(f"Coefficients are immutable: use .replace({name}=...) for a "
                              "changed tyre")
 
+    def __copy__(self) -> "Coefficients":
+        return self             # an immutable value: a copy may be the object itself
+
+    def __deepcopy__(self, memo) -> "Coefficients":
+        return self
+
     def __getattr__(self, name: str) -> float:
         i = INDEX.get(name)
         if i is None:

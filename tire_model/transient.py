@@ -457,9 +457,8 @@ class Tire:
         self._params = np.concatenate([self.coeffs.array, self.pure_coeffs.array,
                                        self.settings])
         self._params.flags.writeable = False
+        # (rows are sliced from _io where used, not kept as views: a copied Tire keeps working)
         self._io = np.empty(N_INPUT + N_OUTPUT)
-        self._input = self._io[:N_INPUT]
-        self._output = self._io[N_INPUT:]
 
     # --- state -------------------------------------------------------------------------
     def reset(self) -> None:
@@ -480,9 +479,10 @@ class Tire:
     # --- one step ------------------------------------------------------------------------
     def vertical_load(self, cs: ContactState) -> tuple[float, bool]:
         """(Fz [N], airborne) for ``cs`` in the current state (see :func:`vertical_load`)."""
-        input_row(cs, self._input)
+        inp = self._io[:N_INPUT]
+        input_row(cs, inp)
         fz, airborne = vertical_load(self.coeffs.array, self.settings, self.state_row,
-                                     self._input)
+                                     inp)
         return float(fz), bool(airborne)
 
     def sigmas(self, fz: float, gamma: float) -> tuple[float, float]:
@@ -501,4 +501,4 @@ class Tire:
                  float(cs.vy), float(cs.omega), float(cs.gamma), float(cs.yaw_rate),
                  NAN if fz is None else float(fz), float(cs.penetration),
                  float(cs.penetration_rate), float(r[0]), float(r[1]), float(r[2]))
-        return TireOutput.from_row(self._output, cs.rotation)
+        return TireOutput.from_row(self._io[N_INPUT:], cs.rotation)
