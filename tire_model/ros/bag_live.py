@@ -514,12 +514,21 @@ def play(args) -> int:
     if clock is not None:
         events += [(t + lead, 1, None, t) for t in sorted({t for _, t, _ in messages})]
         events.sort(key=lambda e: (e[0], -e[1] if lead > 0 else e[1]))
-    t0, start = events[0][0], time.monotonic()
-
     def publish_clock(t_ns):
         c = Clock()
         c.clock.sec, c.clock.nanosec = divmod(t_ns, 1_000_000_000)
         clock.publish(c)
+    if clock is not None:
+        # Two clock steps before the first message: the node ticks there with nothing to
+        # serve (no output), so its first real tick is an ordinary one. A node whose first
+        # tick the EventsExecutor missed lost it (measured: 100.00 s missing, 800 of 801;
+        # its catch-up needs a previous tick).
+        steps = sorted({t for _, t, _ in messages})
+        dt = steps[1] - steps[0] if len(steps) > 1 else 10_000_000
+        for k in (2, 1):
+            publish_clock(steps[0] - k * dt)
+            time.sleep(0.05)
+    t0, start = events[0][0], time.monotonic()
     from rclpy.duration import Duration
     ack_timeout = Duration(seconds=ACK_TIMEOUT_S)
     n, unacked, acks_s = 0, 0, 0.0
