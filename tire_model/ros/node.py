@@ -59,7 +59,10 @@ class TireNode(Node):
         # deep enough for everything the grid can buffer between two ticks (polled inputs)
         in_qos = QoSProfile(depth=TireGrid.MAX_SAMPLES, reliability=reliability,
                             history=HistoryPolicy.KEEP_LAST)
-        out_qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        # a reliable writer drops what a slow reader has not acknowledged beyond its depth:
+        # 1000 outputs (1 s at 1 kHz) let a recorder that was not scheduled for a while catch
+        # up (with depth 10 a 60 s recording lost 2310 outputs, tire-bag record counted them)
+        out_qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
         self.pub = {}
         # With the timer alone stepping the model, inputs are taken at each tick, all that
         # arrived since the last (the same ones a callback would have buffered by then):
