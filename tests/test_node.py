@@ -104,11 +104,17 @@ def test_node_matches_offline_core(ros):
     walk(t0 - 24 * 10**8, t0)
     ros.spin_until(lambda: diags and received(diags[-1]) == [n + 1] * len(wheels), 10,
                    "diagnostics confirming every input")
-    # 4. lock-step: one clock step, then wait for the outputs it produces
+    # 4. lock-step: one clock step, then wait for the outputs it produces. rclpy takes
+    # /clock best effort, and its EventsExecutor now and then runs a sim-time timer only
+    # when the clock moves again (ros2/rclcpp#2457): after a wait the clock goes one step
+    # on, and the node's next tick serves every grid time the clock passed (its catch-up),
+    # so each stamp's outputs must still come, and equal the offline ones below
+    ahead = 0
     for k in range(1, n + 1):
         stamp = t0 + k * 10**7
         deadline = time.monotonic() + 10
-        tick(stamp)
+        if ahead < stamp:
+            tick(stamp)
         while not all(stamp in got[(w, "slip")] for w in wheels):
             assert time.monotonic() < deadline, f"no outputs at step {k}"
             for _ in range(20):
@@ -116,7 +122,8 @@ def test_node_matches_offline_core(ros):
                 if all(stamp in got[(w, "slip")] for w in wheels):
                     break
             else:
-                tick(stamp)   # rclpy takes /clock best-effort; the same time never ticks twice
+                ahead = max(ahead, stamp) + 10**7
+                tick(ahead)
     # offline: the same bytes through the node's own message path (tire_model.ros.messages)
     cfg = NodeConfig.from_values({"wheels": tuple(wheels), "rate_hz": 100.0})
     path = MessagePath(cfg, node_config.load_tires(cfg))
