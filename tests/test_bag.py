@@ -187,7 +187,14 @@ def test_live_node_recorded_equals_offline_replay(tmp_path, replayed):
                                  "--topics", *INPUT_TOPICS, "--discovery", "30"], env=env,
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         play_lines, play_thread = _start_collecting(play)
-        _wait_for_line(play_lines, "/wheels/front_right/state -> tire_node", 60, play)
+        # play names every node subscribed to a topic it feeds: the recorder too (or, before
+        # its name is discovered, _NODE_NAME_UNKNOWN_); wait for the line naming tire_node
+        deadline = time.monotonic() + 60
+        while not any(line.startswith("tire-bag play: /wheels/front_right/state -> ")
+                      and "tire_node" in line.split(" -> ", 1)[1].replace(",", " ").split()
+                      for line in list(play_lines)):
+            assert time.monotonic() < deadline and play.poll() is None, "".join(play_lines)
+            time.sleep(0.05)
         time.sleep(3.0)                      # into the 8.1 s of playback
         stall.write_text("0.5")
         assert play.wait(timeout=120) == 0, "".join(play_lines)
