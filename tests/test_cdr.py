@@ -13,20 +13,26 @@ from rclpy.serialization import deserialize_message, serialize_message  # noqa: 
 from std_msgs.msg import Float64MultiArray  # noqa: E402
 
 
+def random_odometry(rng, frame, child):
+    """An Odometry with these frames and random stamp, pose, covariance and twist."""
+    m = Odometry()
+    m.header.stamp.sec, m.header.stamp.nanosec = rng.randint(-5, 2**31 - 1), rng.randint(0, 999999999)
+    m.header.frame_id, m.child_frame_id = frame, child
+    p, q = m.pose.pose.position, m.pose.pose.orientation
+    p.x, p.y, p.z = (rng.uniform(-1e3, 1e3) for _ in range(3))
+    q.x, q.y, q.z, q.w = (rng.uniform(-1, 1) for _ in range(4))
+    m.pose.covariance = [rng.random() for _ in range(36)]
+    t = m.twist.twist
+    t.linear.x, t.linear.y, t.linear.z = (rng.uniform(-50, 50) for _ in range(3))
+    t.angular.x, t.angular.y, t.angular.z = (rng.uniform(-200, 200) for _ in range(3))
+    return m
+
+
 def test_odometry_decodes_like_rclpy():
     rng = random.Random(5)
     for i in range(300):
-        m = Odometry()
-        m.header.stamp.sec, m.header.stamp.nanosec = rng.randint(-5, 2**31 - 1), rng.randint(0, 999999999)
-        m.header.frame_id = "o" * rng.randint(0, 9)
-        m.child_frame_id = "wheel_" * rng.randint(0, 3)
-        p, q = m.pose.pose.position, m.pose.pose.orientation
-        p.x, p.y, p.z = (rng.uniform(-1e3, 1e3) for _ in range(3))
-        q.x, q.y, q.z, q.w = (rng.uniform(-1, 1) for _ in range(4))
-        m.pose.covariance = [rng.random() for _ in range(36)]
-        t = m.twist.twist
-        t.linear.x, t.linear.y, t.linear.z = (rng.uniform(-50, 50) for _ in range(3))
-        t.angular.x, t.angular.y, t.angular.z = (rng.uniform(-200, 200) for _ in range(3))
+        m = random_odometry(rng, "o" * rng.randint(0, 9), "wheel_" * rng.randint(0, 3))
+        p, q, t = m.pose.pose.position, m.pose.pose.orientation, m.twist.twist
         if i == 7:
             t.linear.x = math.nan
         stamp, frame, child, pos, quat, lin, ang = cdr.decode_odometry(serialize_message(m))
@@ -98,16 +104,8 @@ def test_fixed_odometry_layout_reads_what_rclpy_wrote():
     for frame, child in (("odom", "front_left"), ("o", "w"), ("world_frame_x", "rear_right_1")):
         layout = cdr.OdometryLayout(frame, child)
         for _ in range(50):
-            m = Odometry()
-            m.header.stamp.sec, m.header.stamp.nanosec = rng.randint(-5, 2**31 - 1), rng.randint(0, 999999999)
-            m.header.frame_id, m.child_frame_id = frame, child
-            p, q = m.pose.pose.position, m.pose.pose.orientation
-            p.x, p.y, p.z = (rng.uniform(-1e3, 1e3) for _ in range(3))
-            q.x, q.y, q.z, q.w = (rng.uniform(-1, 1) for _ in range(4))
-            m.pose.covariance = [rng.random() for _ in range(36)]
-            t = m.twist.twist
-            t.linear.x, t.linear.y, t.linear.z = (rng.uniform(-50, 50) for _ in range(3))
-            t.angular.x, t.angular.y, t.angular.z = (rng.uniform(-200, 200) for _ in range(3))
+            m = random_odometry(rng, frame, child)
+            p, q, t = m.pose.pose.position, m.pose.pose.orientation, m.twist.twist
             stamp, v = layout.read(serialize_message(m))
             assert stamp == m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
             assert list(v[:7]) == [p.x, p.y, p.z, q.x, q.y, q.z, q.w]
