@@ -30,6 +30,7 @@ reported ``n/a`` and listed at the end: retarget it.
     .venv/bin/python scripts/mutation_check.py -k frames  # a subset by id substring
     .venv/bin/python scripts/mutation_check.py --set D    # one held-out set (A, B, C, D)
     .venv/bin/python scripts/mutation_check.py --list     # print the mutants
+    .venv/bin/python scripts/mutation_check.py --mutants F.toml   # a table of one's own
 
 Prints one line per mutant (caught / MISSED / n/a, which test caught it) and the caught rate.
 The mutants run with NUMBA_DISABLE_JIT=1 (tire_model/jit.py: the very same source as plain
@@ -90,10 +91,12 @@ REGRESSION = ("tests/test_bag.py::test_golden_bag_regression",
 MUTANTS_FILE = os.path.join(ROOT, "scripts", "mutants.toml")
 
 
-def _load_mutants(path: str = MUTANTS_FILE):
+def _load_mutants(path: str = MUTANTS_FILE, files: dict | None = None):
+    """Load a mutant table; ``files``: file keys already known (a private table may use the
+    keys of scripts/mutants.toml and add its own)."""
     with open(path, "rb") as fh:
         doc = tomllib.load(fh)
-    files, mutants, set_of = doc["files"], [], {}
+    files, mutants, set_of = {**(files or {}), **doc.get("files", {})}, [], {}
     for name, rows in doc["sets"].items():
         for mid, f, old, new in rows:
             if mid in set_of:
@@ -162,6 +165,10 @@ def main() -> int:
     ap.add_argument("--set", default="", help="only the held-out sets named (letters, e.g. C "
                     "or AB)")
     ap.add_argument("--list", action="store_true")
+    ap.add_argument("--mutants", default="", metavar="FILE",
+                    help="read the mutants from FILE instead of scripts/mutants.toml (same "
+                    "format; its [files] may use mutants.toml's keys): a set not yet "
+                    "committed, or a test writer's own probes")
     ap.add_argument("--with-bag", action="store_true",
                     help="also run the ROS and bag tests for core-model mutants, and count "
                     "the regression records (golden bag, damaged-bag byte layout)")
@@ -172,8 +179,10 @@ def main() -> int:
     ap.add_argument("--no-baseline", action="store_true",
                     help="skip the check that the unmutated fast suite passes in the copy")
     a = ap.parse_args()
-    global JIT
+    global JIT, MUTANTS, SET_OF
     JIT = a.jit
+    if a.mutants:
+        _, MUTANTS, SET_OF = _load_mutants(os.path.abspath(a.mutants), FILES)
     keys = a.k.split(",")
     chosen = [m for m in MUTANTS if any(k in m[0] for k in keys)
               and (not a.set or _set_of(m[0]) in a.set.upper())]
@@ -228,7 +237,7 @@ def main() -> int:
             if ok:
                 ok, why = _pytest(tree, list(SLOW), a.timeout)
                 stage = "slow"
-            if ok and (rel in ROS_AFFECTED or a.with_bag):
+            if ok and (rel in ROS_AFFECTED or rel.startswith("tire_model/ros/") or a.with_bag):
                 # compiled (a node in plain Python at a 1 kHz substep falls behind, and a
                 # timing failure would count as a catch); the unmutated ROS tests must
                 # pass first, once, the same way
