@@ -223,3 +223,85 @@ def _encoded(msg):
         return (_ns(msg.header), msg.header.frame_id, w.force.x, w.force.y, w.force.z,
                 w.torque.x, w.torque.y, w.torque.z)
     return tuple(np.asarray(msg.data).tolist())
+
+
+def _leaning_state(stamp, wheel, heading, roll, omega):
+    """``_state`` leaning by ``roll`` [rad] about its heading axis: orientation Rz(yaw)
+    Rx(roll), the same slip angle (the twist rotated into the leaning wheel frame)."""
+    yaw = heading - ALPHA
+    cz, sz, cx, sx = math.cos(yaw / 2), math.sin(yaw / 2), math.cos(roll / 2), math.sin(roll / 2)
+    vy = VX * math.sin(ALPHA)
+    return cdr.encode_odometry(stamp, "odom", wheel, (0.0, 0.0, CENTRE),
+                               (cz * sx, sz * sx, sz * cx, cz * cx),
+                               (VX * math.cos(ALPHA), vy * math.cos(roll), -vy * math.sin(roll)),
+                               (0.0, omega, 0.0))
+
+
+ROLLS = [0.0, 0.08, -0.05, 0.12, 0.03, -0.1, 0.06, 0.0, 0.1, -0.07, 0.04, 0.09]
+
+
+@pytest.mark.parametrize("batch", PATHS)
+def test_wheel_frame_wrench_rotated_with_the_input_of_its_own_substep(tmp_path, batch):
+    """Leaning inputs, a different lean each: the wheel-frame force of the output at tick t
+    is its contact force seen from the wheel frame of the input the rule picks for t,
+    f_w = Rx(roll)^T f_c (the contact frame is level, the wheel frame leans about the
+    same heading)."""
+    states = []
+    for k, ms in enumerate(FL):
+        st = T0 + int(round(ms * MS))
+        states.append(("front_left", st,
+                       _leaning_state(st, "front_left", 0.1 * (k + 1), ROLLS[k], 50.0 + k)))
+    _, got = _replay(tmp_path, states, _cfg(), batch)
+    # ticks from the first input (14.5 ms): 20, 30, ..., 60 ms, each with its newest input
+    want = {20: 2, 30: 5, 40: 7, 50: 9, 60: 11}
+    wrenches = got["/wheels/front_left/wrench"]
+    contacts = got["/wheels/front_left/contact_wrench"]
+    assert [_ns(m.header) for _, m in wrenches] == [T0 + ms * MS for ms in want]
+    for (_, wr), (_, cw), k in zip(wrenches, contacts, want.values()):
+        c, f, r = cw.wrench.force, wr.wrench.force, ROLLS[k]
+        expect = (c.x, math.cos(r) * c.y + math.sin(r) * c.z, -math.sin(r) * c.y + math.cos(r) * c.z)
+        assert (f.x, f.y, f.z) == pytest.approx(expect, abs=1e-9 * abs(c.z)), k
+
+
+@pytest.mark.parametrize("block", [3, 8192])
+def test_decimated_kinds_first_output_of_each_window(tmp_path, monkeypatch, block):
+    """``kind@HZ``: the first output of each 1/HZ window of model time (README
+    "Parameters"), here worked out from the stamps of the undecimated kind; the bulk
+    replay's blocks of ticks (3 or the default) change nothing."""
+    from tire_model.ros import replay_batch
+    monkeypatch.setattr(replay_batch, "BLOCK", block)
+    states = []
+    for k in range(180):                     # 1.5 ms apart from 14.5 ms on: to 283 ms
+        st = T0 + int(round((14.5 + 1.5 * k) * MS))
+        states.append(("front_left", st, _state(st, "front_left", 0.0, 50.0 + 0.1 * k)))
+    cfg = _cfg(outputs=("wrench", "contact_wrench@25", "slip@30"))
+    res, got = _replay(tmp_path, states, cfg, True)
+    every = [t for t, _ in got["/wheels/front_left/wrench"]]
+    assert every == [T0 + ms * MS for ms in range(20, 290, 10)]     # ticks from 20 to 280 ms
+    for topic, hz in (("contact_wrench", 25), ("slip", 30)):
+        windows = [t * hz // 1_000_000_000 for t in every]
+        first = [t for i, t in enumerate(every) if i == 0 or windows[i] != windows[i - 1]]
+        assert [t for t, _ in got[f"/wheels/front_left/{topic}"]] == first, topic
+    assert res["outputs"] == len(every) + sum(len(got[f"/wheels/front_left/{k}"])
+                                              for k in ("contact_wrench", "slip"))
+
+
+@pytest.mark.parametrize("batch", PATHS)
+def test_a_wheel_with_one_input_holds_it_on_every_tick(tmp_path, batch):
+    """One state of front_right at 5.5 ms, front_left's from 33.3 ms on: front_right's
+    outputs start at the first tick (10 ms) and go on every tick, from that one input."""
+    states = [("front_right", T0 + int(5.5 * MS), _state(T0 + int(5.5 * MS), "front_right",
+                                                         0.2, 77.0))]
+    for k, ms in enumerate(FR):
+        st = T0 + int(round(ms * MS))
+        states.append(("front_left", st, _state(st, "front_left", 0.1 * k, 50.0 + k)))
+    _, got = _replay(tmp_path, states, _cfg(), batch)
+    right = got["/wheels/front_right/slip"]
+    assert [t for t, _ in right] == [T0 + ms * MS for ms in range(10, 70, 10)]
+    assert all(dict(zip(SLIP_FIELDS, m.data))["omega"] == pytest.approx(77.0) for _, m in right)
+    assert [t for t, _ in got["/wheels/front_left/slip"]] == [T0 + ms * MS
+                                                             for ms in (40, 50, 60)]
+    # the deflection relaxes from the zero-length substep at 6 ms over 7..10 ms
+    v = dict(zip(SLIP_FIELDS, right[0][1].data))
+    want = math.tan(ALPHA) * (1 - math.exp(-abs(v["vx"]) * 4e-3 / v["sigma_alpha"]))
+    assert math.tan(v["alpha_t"]) == pytest.approx(want, rel=0.03)
