@@ -98,7 +98,7 @@ def parse_text(text: str, path: str = "<string>") -> TirFile:
     tir = TirFile(path=str(path))
     section = ""
     for lineno, line in enumerate(text.splitlines(), start=1):
-        stripped = line.strip()
+        stripped = line.strip().strip("\x1a").strip()   # DOS end-of-file mark: no content
         if not stripped or stripped[0] in "!$":
             continue
         body = _strip_comment(stripped).strip()

@@ -1,0 +1,265 @@
+"""Magic Formula terms whose coefficient is 0 in every oracle tyre, and turn slip, by hand.
+
+The MFeval grids (../shared/oracle) pin every term whose coefficient is non-zero in
+MagicFormula52_Parameters.tir, MagicFormula61_Parameters.tir or MagicFormula52_scaled.tir.
+These coefficients are 0 in all three, so a slip on their term is invisible to the grids:
+LMUV (friction decay with slip speed), QSY2 (rolling resistance with Fx), QSX12-QSX14 (MF 6.1
+overturning moment), and no grid has turn slip (USE_MODE 5: zeta4-zeta8, the camber spin of
+phi). Each test sets the coefficient non-zero in a copy of an oracle tyre and checks the
+change it makes against the equation of its source, evaluated here from the .tir numbers:
+
+- [P] Pacejka, Tire and Vehicle Dynamics, 3rd ed. (2012), 4.3.2 (4.E5, 4.E7, 4.E8) and
+  4.3.3 (turn slip: 4.76, 4.90, 4.E80-4.E99, 4.E102);
+- [T] the MF 6.1 moments as MFeval 4.3 writes them (validated by its author against TNO):
+  Mx with QSX12-QSX14, My with QSY2;
+- [A] the PAC2002 My: -R0 Fz LMY (QSY1 + QSY2 Fx/Fz0 + QSY3 |Vx/Vref| + QSY4 (Vx/Vref)^4).
+
+Where a difference is taken (with the term minus without), every other term cancels: the
+forces Fx, Fy that enter a moment come from the same evaluation (they do not depend on the
+coefficient changed), and are themselves pinned by the grids.
+"""
+import math
+import re
+
+import pytest
+
+from tire_model import magic_formula as mf, tire_properties
+from tire_model.coefficients import Coefficients
+
+from .conftest import shared_path
+
+V = 16.6
+FILES = {"MF5.2": ("tir", "MagicFormula52_Parameters.tir"),
+         "MF6.1": ("tir", "MagicFormula61_Parameters.tir"),
+         "MF5.2 scaled": ("oracle", "mfeval", "MagicFormula52_scaled.tir")}
+# (Fz [N], kappa, alpha [rad], gamma [rad]): inside every file's ranges, Vx > VXLOW
+POINTS = [(4000.0, 0.05, math.radians(-4.0), math.radians(2.0)),
+          (6500.0, -0.12, math.radians(7.0), math.radians(-3.0)),
+          (2500.0, 0.3, math.radians(1.5), 0.0)]
+
+
+def _params(name):
+    return tire_properties.load(shared_path(*FILES[name]))
+
+
+# ---- LMUV: friction decaying with slip speed, [P] 4.E5, 4.E7 (4.E8 with A_mu = 1) ---------
+@pytest.mark.parametrize("name", list(FILES))
+@pytest.mark.parametrize("fz,kappa,alpha,gamma", POINTS)
+@pytest.mark.parametrize("vx", [V, 5.0])
+def test_friction_decays_with_slip_speed(name, fz, kappa, alpha, gamma, vx):
+    """mu_x, mu_y times 1 / (1 + LMUV V_s / V_0): V_s = |Vx| sqrt(kappa^2 + tan^2 alpha)
+    (the slip speed, 4.E5 with V_sx = -kappa |Vx|, V_sy = tan(alpha) |Vx|), V_0 = LONGVL."""
+    p = _params(name)
+    c0 = Coefficients(p)
+    c1 = Coefficients(p.with_values(LMUV=0.7))
+    r0 = mf.evaluate(c0, fz, kappa, alpha, gamma, vx)
+    r1 = mf.evaluate(c1, fz, kappa, alpha, gamma, vx)
+    vs = abs(vx) * math.hypot(kappa, math.tan(alpha))
+    factor = 1.0 / (1.0 + 0.7 * vs / p.values["LONGVL"])
+    assert factor < 0.99
+    assert r1.mux == pytest.approx(r0.mux * factor, rel=1e-12)
+    assert r1.muy == pytest.approx(r0.muy * factor, rel=1e-12)
+
+
+# ---- QSY2: rolling resistance with the longitudinal force -------------------------------
+@pytest.mark.parametrize("name", list(FILES))
+@pytest.mark.parametrize("fz,kappa,alpha,gamma", POINTS)
+def test_rolling_resistance_grows_with_fx(name, fz, kappa, alpha, gamma):
+    """dMy / dQSY2 = -R0 LMY Fx (Fz / Fz0) for MF 5.2 [A], and -R0 LMY Fx (Fz/Fz0)^QSY7
+    (P/P0)^QSY8 for MF 6.1 [T] (Fz0 = FNOMIN, P = INFLPRES, P0 = NOMPRES), rolling forward."""
+    p = _params(name)
+    v = p.values
+    q = 0.02
+    r0 = mf.evaluate(Coefficients(p), fz, kappa, alpha, gamma, V)
+    r1 = mf.evaluate(Coefficients(p.with_values(QSY2=q)), fz, kappa, alpha, gamma, V)
+    assert r1.fx == r0.fx and abs(r0.fx) > 100.0
+    fz0, r_0 = v["FNOMIN"], v["UNLOADED_RADIUS"]
+    if p.format.startswith("MF6"):
+        load = (fz / fz0) ** v["QSY7"] * (v["INFLPRES"] / v["NOMPRES"]) ** v["QSY8"]
+    else:
+        load = fz / fz0
+    expected = -r_0 * v["LMY"] * q * r0.fx * load
+    assert r1.my - r0.my == pytest.approx(expected, rel=1e-9)
+
+
+# ---- QSX12-QSX14: MF 6.1 overturning moment terms [T] -----------------------------------
+@pytest.mark.parametrize("fz,kappa,alpha,gamma", POINTS)
+@pytest.mark.parametrize("side", [1, -1])
+@pytest.mark.parametrize("key,value", [("QSX12", 0.3), ("QSX13", 0.05), ("QSX14", 0.4)])
+def test_mf61_overturning_moment_terms(fz, kappa, alpha, gamma, side, key, value):
+    """MFeval (MF 6.1): Mx += R0 LMX (-QSX12 gamma |gamma| Fz + QSX13 Fy + QSX14 |gamma| Fy),
+    for the tyre as fitted; the mirrored tyre (side -1) at (alpha, gamma) is the fitted one at
+    (-alpha, -gamma) with Fy and Mx turned."""
+    p = _params("MF6.1")
+    v = p.values
+    c0, c1 = Coefficients(p, side=side), Coefficients(p.with_values(**{key: value}), side=side)
+    r0 = mf.evaluate(c0, fz, kappa, alpha, gamma, V)
+    r1 = mf.evaluate(c1, fz, kappa, alpha, gamma, V)
+    g, fy = side * gamma, side * r0.fy          # the fitted tyre's own camber and Fy
+    term = {"QSX12": -value * g * abs(g) * fz, "QSX13": value * fy,
+            "QSX14": value * abs(g) * fy}[key]
+    expected = side * v["UNLOADED_RADIUS"] * v["LMX"] * term
+    if term == 0.0:
+        assert r1.mx == r0.mx
+    else:
+        assert r1.mx - r0.mx == pytest.approx(expected, rel=1e-9)
+
+
+# ---- turn slip (USE_MODE 5) -------------------------------------------------------------
+# A copy of the MF 6.1 file with the load terms of the turn-slip factors non-zero (the file
+# has PECP2 = PHYP3 = 0) and friction-independent residual torque switched off where a test
+# needs Mzr = D_r (QBZ9 = QBZ10 = 0 gives B_r = 0, cos(atan 0) = 1).
+TS_CHANGED = dict(PECP2=0.4, PHYP3=-0.05)
+
+
+def _turn_slip_file(tmp_path, changes):
+    text = open(shared_path("tir", "MagicFormula61_Parameters.tir"), encoding="utf-8").read()
+    for key, value in changes.items():
+        text, n = re.subn(rf"^{key}(\s*=\s*)\S+", rf"{key}\g<1>{value}", text, flags=re.M)
+        assert n == 1, key
+    path = tmp_path / "MagicFormula61_turn_slip_loads.tir"
+    path.write_text(text, encoding="utf-8")
+    p = tire_properties.load(str(path))
+    v = dict(p.values)
+    v.update({k: float(x) for k, x in p.unused.items() if isinstance(x, float)})
+    return p, v
+
+
+def _eps_gamma(v, fz):
+    fz0p = v["FNOMIN"] * v["LFZO"]
+    return v["PECP1"] * (1.0 + v["PECP2"] * (fz - fz0p) / fz0p)        # [P] 4.90
+
+
+@pytest.mark.parametrize("fz", [3000.0, 7000.0])
+@pytest.mark.parametrize("phit,gamma,omega", [(0.4, 0.0, None), (-0.8, 0.0, None),
+                                              (0.0, math.radians(4.0), 48.0),
+                                              (0.3, math.radians(-3.0), 52.0)])
+@pytest.mark.parametrize("alpha", [math.radians(3.0), math.radians(-6.0)])
+def test_turn_slip_trail_reduction_zeta5(tmp_path, fz, phit, gamma, omega, alpha):
+    """The pneumatic trail under spin is the trail without it times zeta5 =
+    cos(atan(QDTP1 R0 phi)) ([P] 4.E91, kappa = 0 so alpha_t,eq = alpha_t), with the spin
+    phi = phi_t + (1 - eps_gamma) omega sin(gamma) / V_c ([P] 4.76, V_c = sqrt(Vx^2 + Vsy^2),
+    Vsy = Vx tan(alpha)) and eps_gamma = PECP1 (1 + PECP2 dfz) (4.90)."""
+    p, v = _turn_slip_file(tmp_path, TS_CHANGED)
+    c5, c4 = Coefficients(p, use_mode=5), Coefficients(p, use_mode=4)
+    kw = {} if omega is None else {"omega": omega}
+    t5 = mf.evaluate(c5, fz, 0.0, alpha, gamma, V, phit=phit, **kw).t
+    t4 = mf.evaluate(c4, fz, 0.0, alpha, gamma, V, **kw).t
+    vc = math.hypot(V, V * math.tan(alpha))
+    w = 0.0 if omega is None else omega
+    phi = phit + (1.0 - _eps_gamma(v, fz)) * w * math.sin(gamma) / vc
+    zeta5 = math.cos(math.atan(v["QDTP1"] * v["UNLOADED_RADIUS"] * phi))
+    assert zeta5 < 0.95
+    assert t5 == pytest.approx(t4 * zeta5, rel=1e-11)
+
+
+@pytest.mark.parametrize("fz", [3000.0, 7000.0])
+@pytest.mark.parametrize("phit", [0.4, -0.9])
+@pytest.mark.parametrize("gamma", [0.0, math.radians(3.0)])
+def test_turn_slip_residual_torque_peak_zeta8(tmp_path, fz, phit, gamma):
+    """With B_r = 0 (QBZ9 = QBZ10 = 0) the residual torque is its peak D_r ([P] 4.E75), and
+    under spin D_r = Fz R0 (QDZ6 + QDZ7 dfz) LRES zeta2 lmuy cos(alpha) + D_r,phi (4.E47,
+    the camber part of D_r replaced by the spin torque, zeta0 = 0), with (4.E93-4.E99)
+      D_r,phi = D_drp sin(C_drp atan(B_drp R0 phi)), C_drp = QDRP1,
+      D_drp = M_zp,inf / sin(pi/2 C_drp), M_zp,inf = QCRP1 mu_y R0 Fz sqrt(Fz / F'z0) LMP,
+      B_drp = K_zgr0 / (C_drp D_drp (1 - eps_gamma)),
+      K_zgr0 = Fz R0 (QDZ8 + QDZ9 dfz + (QDZ10 + QDZ11 dfz) |gamma|) LKZC,
+    and zeta2 = cos(atan(B_yp (|R0 phi| + PDYP4 sqrt|R0 phi|))), B_yp = PDYP1 (1 + PDYP2
+    dfz) (4.77-4.78, alpha = 0). Spin phi = phi_t + (1 - eps_gamma) omega sin(gamma) / Vx
+    (4.76). mu_y is the friction the grids pin (the result's muy field)."""
+    p, v = _turn_slip_file(tmp_path, {**TS_CHANGED, "QBZ9": 0.0, "QBZ10": 0.0})
+    c5 = Coefficients(p, use_mode=5)
+    omega = 50.0
+    r = mf.evaluate(c5, fz, 0.0, 0.0, gamma, V, omega=omega, phit=phit)
+    r0, fz0p = v["UNLOADED_RADIUS"], v["FNOMIN"] * v["LFZO"]
+    dfz = (fz - fz0p) / fz0p
+    eps = _eps_gamma(v, fz)
+    phi = phit + (1.0 - eps) * omega * math.sin(gamma) / V
+    ar0 = abs(r0 * phi)
+    byp = v["PDYP1"] * (1.0 + v["PDYP2"] * dfz)
+    zeta2 = math.cos(math.atan(byp * (ar0 + v["PDYP4"] * math.sqrt(ar0))))
+    mzp_inf = v["QCRP1"] * abs(r.muy) * r0 * fz * math.sqrt(fz / fz0p) * v["LMP"]
+    cdrp = v["QDRP1"]
+    ddrp = mzp_inf / math.sin(0.5 * math.pi * cdrp)
+    kzgr0 = fz * r0 * (v["QDZ8"] + v["QDZ9"] * dfz
+                       + (v["QDZ10"] + v["QDZ11"] * dfz) * abs(gamma)) * v["LKZC"]
+    bdrp = kzgr0 / (cdrp * ddrp * (1.0 - eps))
+    drp = ddrp * math.sin(cdrp * math.atan(bdrp * r0 * phi))
+    # lmuy = LMUY (LMUV = 0): the Dr of 4.E47 carries lambda_muy, not mu_y
+    dr = fz * r0 * (v["QDZ6"] + v["QDZ7"] * dfz) * v["LRES"] * zeta2 * v["LMUY"]
+    assert abs(drp) > 1.0
+    assert r.mzr == pytest.approx(dr + drp, rel=1e-10)
+
+
+def _spin_by_hand(v, fz, alpha, gamma, phit, omega, r4, r4_g0):
+    """Fy and Mzr of the MF 6.1 tyre in turn-slip mode at kappa = 0 (G_yk = 1, S_Vyk = 0),
+    Vx = V > 0, from [P] 4.3.3 as MFeval 4.3 writes it (its calculateFy0 / calculateMz):
+    ``r4``, ``r4_g0``: the same point without turn slip (USE_MODE 4) at gamma and at gamma 0,
+    for K_ya and mu_y (pinned by the grids). Returns (Fy, Mzr)."""
+    r0, fz0p = v["UNLOADED_RADIUS"], v["FNOMIN"] * v["LFZO"]
+    dfz = (fz - fz0p) / fz0p
+    dpi = (v["INFLPRES"] - v["NOMPRES"]) / v["NOMPRES"]
+    eps = _eps_gamma(v, fz)                                          # 4.90
+    ta = math.tan(alpha)
+    vc = math.hypot(V, V * ta)
+    phi = phit + (1.0 - eps) * omega * math.sin(gamma) / vc          # 4.76
+    rphi = r0 * phi
+    zeta2 = math.cos(math.atan(v["PDYP1"] * (1.0 + v["PDYP2"] * dfz)
+                               / math.sqrt(1.0 + (v["PDYP3"] * ta) ** 2)
+                               * (abs(rphi) + v["PDYP4"] * math.sqrt(abs(rphi)))))  # 4.77-78
+    zeta3 = math.cos(math.atan(v["PKYP1"] * rphi ** 2))              # 4.79
+    kya, kya0 = r4.kya * zeta3, r4_g0.kya * zeta3
+    lmuy = v["LMUY"]
+    kyg0 = fz * (v["PKY6"] + v["PKY7"] * dfz) * (1.0 + v["PPY5"] * dpi) * v["LKYC"]   # 4.E30
+    chp, dhp = v["PHYP1"], v["PHYP2"] + v["PHYP3"] * dfz             # 4.E85-86 (Vx > 0)
+    ehp = min(v["PHYP4"], 1.0)                                       # 4.E87
+    bhp = kyg0 / (1.0 - eps) / (chp * dhp * kya0)                    # 4.E88-89
+    x = bhp * rphi
+    shyp = dhp * math.sin(chp * math.atan(x - ehp * (x - math.atan(x))))   # 4.E80
+    svyg = fz * (v["PVY3"] + v["PVY4"] * dfz) * gamma * v["LKYC"] * lmuy * zeta2   # 4.E28
+    zeta4 = 1.0 + shyp - svyg / kya                                  # 4.E84
+    shy = (v["PHY1"] + v["PHY2"] * dfz) * v["LHY"] + zeta4 - 1.0     # 4.E27
+    svy = fz * (v["PVY1"] + v["PVY2"] * dfz) * v["LVY"] * lmuy * zeta2 + svyg   # 4.E29
+    ay = alpha + shy
+    cy = v["PCY1"] * v["LCY"]
+    dy = r4.muy * fz * zeta2                                         # 4.E22
+    ey = min((v["PEY1"] + v["PEY2"] * dfz) * (1.0 + v["PEY5"] * gamma ** 2
+             - (v["PEY3"] + v["PEY4"] * gamma) * math.copysign(1.0, ay)) * v["LEY"], 1.0)
+    by = kya / (cy * dy)
+    b = by * ay
+    fy = dy * math.sin(cy * math.atan(b - ey * (b - math.atan(b)))) + svy   # 4.E19
+    # residual torque (4.E45-4.E47, 4.E75, 4.E93-4.E104)
+    ar = alpha + shy + svy / kya                                     # 4.E37-38
+    zeta6 = math.cos(math.atan(v["QBRP1"] * rphi))                   # 4.E102
+    br = (v["QBZ9"] * v["LKY"] / lmuy + v["QBZ10"] * by * cy) * zeta6
+    mzp_inf = v["QCRP1"] * abs(r4.muy) * r0 * fz * math.sqrt(fz / fz0p) * v["LMP"]
+    cdrp = v["QDRP1"]
+    ddrp = mzp_inf / math.sin(0.5 * math.pi * cdrp)
+    kzgr0 = fz * r0 * (v["QDZ8"] + v["QDZ9"] * dfz
+                       + (v["QDZ10"] + v["QDZ11"] * dfz) * abs(gamma)) * v["LKZC"]
+    bdrp = kzgr0 / (cdrp * ddrp * (1.0 - eps))
+    drp = ddrp * math.sin(cdrp * math.atan(bdrp * rphi))             # zeta8 - 1
+    mzp90 = mzp_inf * (2.0 / math.pi) * math.atan(v["QCRP2"] * r0 * abs(phit))   # 4.E103
+    zeta7 = (2.0 / math.pi) * math.acos(max(-1.0, min(1.0, mzp90 / abs(drp))))   # 4.E104
+    dr = fz * r0 * (v["QDZ6"] + v["QDZ7"] * dfz) * v["LRES"] * zeta2 * lmuy * math.cos(alpha)
+    mzr = (dr + drp) * math.cos(zeta7 * math.atan(br * ar))          # 4.E75
+    return fy, mzr
+
+
+@pytest.mark.parametrize("fz", [3000.0, 7000.0])
+@pytest.mark.parametrize("phit", [0.4, -0.9])
+@pytest.mark.parametrize("gamma", [0.0, math.radians(3.0), math.radians(-5.0)])
+@pytest.mark.parametrize("alpha", [math.radians(2.0), math.radians(-5.0)])
+def test_turn_slip_side_force_and_residual_torque(tmp_path, fz, phit, gamma, alpha):
+    """Fy (the spin's horizontal shift S_Hy,phi = zeta4 - 1 and its camber part, 4.E80-4.E89)
+    and Mzr (zeta6, zeta7, zeta8) in turn-slip mode against the hand calculation above."""
+    p, v = _turn_slip_file(tmp_path, TS_CHANGED)
+    c5, c4 = Coefficients(p, use_mode=5), Coefficients(p, use_mode=4)
+    omega = 50.0
+    r = mf.evaluate(c5, fz, 0.0, alpha, gamma, V, omega=omega, phit=phit)
+    r4 = mf.evaluate(c4, fz, 0.0, alpha, gamma, V, omega=omega)
+    r4_g0 = mf.evaluate(c4, fz, 0.0, alpha, 0.0, V, omega=omega)
+    fy, mzr = _spin_by_hand(v, fz, alpha, gamma, phit, omega, r4, r4_g0)
+    assert abs(fy - r4.fy) > 50.0            # the spin moves the force
+    assert r.fy == pytest.approx(fy, rel=1e-9, abs=1e-9)
+    assert r.mzr == pytest.approx(mzr, rel=1e-9, abs=1e-9)
