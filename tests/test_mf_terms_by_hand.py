@@ -61,24 +61,30 @@ def test_friction_decays_with_slip_speed(name, fz, kappa, alpha, gamma, vx):
     assert r1.muy == pytest.approx(r0.muy * factor, rel=1e-12)
 
 
-# ---- QSY2: rolling resistance with the longitudinal force -------------------------------
+# ---- QSY2, QSY3, QSY4: rolling resistance with Fx and with speed ---------------------------
 @pytest.mark.parametrize("name", list(FILES))
 @pytest.mark.parametrize("fz,kappa,alpha,gamma", POINTS)
-def test_rolling_resistance_grows_with_fx(name, fz, kappa, alpha, gamma):
-    """dMy / dQSY2 = -R0 LMY Fx (Fz / Fz0) for MF 5.2 [A], and -R0 LMY Fx (Fz/Fz0)^QSY7
-    (P/P0)^QSY8 for MF 6.1 [T] (Fz0 = FNOMIN, P = INFLPRES, P0 = NOMPRES), rolling forward."""
+@pytest.mark.parametrize("key,q", [("QSY2", 0.02), ("QSY3", 0.03), ("QSY4", 0.05)])
+@pytest.mark.parametrize("vx", [V, 30.0, -V])
+def test_rolling_resistance_terms(name, fz, kappa, alpha, gamma, key, q, vx):
+    """My = -R0 Fz LMY (QSY1 + QSY2 Fx/Fz0 + QSY3 |Vx/V0| + QSY4 (Vx/V0)^4) for MF 5.2 /
+    PAC2002 [A]; MF 6.1 [T]: -R0 Fz0 LMY (the same bracket + camber terms) (Fz/Fz0)^QSY7
+    (P/P0)^QSY8 (Fz0 = FNOMIN, V0 = LONGVL, P = INFLPRES, P0 = NOMPRES); times the rolling
+    direction (+1 rolling forward, -1 rolling backwards: it opposes the rolling, README
+    "Driving backwards"). The change of My with each coefficient, by hand."""
     p = _params(name)
     v = p.values
-    q = 0.02
-    r0 = mf.evaluate(Coefficients(p), fz, kappa, alpha, gamma, V)
-    r1 = mf.evaluate(Coefficients(p.with_values(QSY2=q)), fz, kappa, alpha, gamma, V)
+    r0 = mf.evaluate(Coefficients(p), fz, kappa, alpha, gamma, vx)
+    r1 = mf.evaluate(Coefficients(p.with_values(**{key: q})), fz, kappa, alpha, gamma, vx)
     assert r1.fx == r0.fx and abs(r0.fx) > 100.0
-    fz0, r_0 = v["FNOMIN"], v["UNLOADED_RADIUS"]
+    fz0, r_0, vv = v["FNOMIN"], v["UNLOADED_RADIUS"], vx / v["LONGVL"]
     if p.format.startswith("MF6"):
         load = (fz / fz0) ** v["QSY7"] * (v["INFLPRES"] / v["NOMPRES"]) ** v["QSY8"]
     else:
         load = fz / fz0
-    expected = -r_0 * v["LMY"] * q * r0.fx * load
+    term = {"QSY2": r0.fx / fz0, "QSY3": abs(vv), "QSY4": vv ** 4}[key]
+    rolling = math.copysign(1.0, vx)
+    expected = -r_0 * fz0 * v["LMY"] * (q - v[key]) * term * load * rolling   # (file value -> q)
     assert r1.my - r0.my == pytest.approx(expected, rel=1e-9)
 
 
@@ -263,3 +269,56 @@ def test_turn_slip_side_force_and_residual_torque(tmp_path, fz, phit, gamma, alp
     assert abs(fy - r4.fy) > 50.0            # the spin moves the force
     assert r.fy == pytest.approx(fy, rel=1e-9, abs=1e-9)
     assert r.mzr == pytest.approx(mzr, rel=1e-9, abs=1e-9)
+
+
+# ---- Mz with LFZO != 1: each file format's own tool (README "Aligning moment with LFZO") --
+LFZO_FILES = {"PAC2002 HMMWV (LFZO 0.58)": ("tir", "HMMWV_Pac02Tire.tir"),
+              "MF5.2 scaled (LFZO 0.85)": ("oracle", "mfeval", "MagicFormula52_scaled.tir")}
+
+
+@pytest.mark.parametrize("name", list(LFZO_FILES))
+@pytest.mark.parametrize("alpha", [math.radians(-3.0), math.radians(5.0)])
+@pytest.mark.parametrize("load", [0.6, 1.3])
+def test_trail_by_hand_per_format(name, alpha, load):
+    """Pneumatic trail at gamma = 0, kappa = 0 ([P] 4.E34-4.E44, 4.E73): t = D_t cos(C_t
+    atan(B_t a_t - E_t (B_t a_t - atan(B_t a_t)))) cos'(alpha), D_t = Fz (QDZ1 + QDZ2 dfz)
+    R0 / F'z0 LTR, B_t = (QBZ1 + QBZ2 dfz + QBZ3 dfz^2) LKY / LMUY, C_t = QCZ1, a_t = alpha +
+    QHZ1 + QHZ2 dfz, E_t = (QEZ1 + QEZ2 dfz + QEZ3 dfz^2)(1 + QEZ4 2/pi atan(B_t C_t a_t)),
+    cos'(alpha) = Vx / (V_c + 1e-6); an MF-Tyre (FITTYP) file's trail is then times LFZO
+    (TNO, as MFeval), a PAC2002 file's is not (Adams, the book)."""
+    p = tire_properties.load(shared_path(*LFZO_FILES[name]))
+    v = p.values
+    assert v["LFZO"] < 0.9
+    fz0p = v["FNOMIN"] * v["LFZO"]
+    fz = load * v["FNOMIN"]
+    dfz = (fz - fz0p) / fz0p
+    dt = fz * (v["QDZ1"] + v["QDZ2"] * dfz) * v["UNLOADED_RADIUS"] / fz0p * v["LTR"]
+    bt = (v["QBZ1"] + v["QBZ2"] * dfz + v["QBZ3"] * dfz ** 2) * v["LKY"] / v["LMUY"]
+    ct = v["QCZ1"]
+    at = alpha + v["QHZ1"] + v["QHZ2"] * dfz
+    et = min((v["QEZ1"] + v["QEZ2"] * dfz + v["QEZ3"] * dfz ** 2)
+             * (1.0 + v["QEZ4"] * 2.0 / math.pi * math.atan(bt * ct * at)), 1.0)
+    x = bt * at
+    cos_a = V / (math.hypot(V, V * math.tan(alpha)) + 1e-6)
+    t = dt * math.cos(ct * math.atan(x - et * (x - math.atan(x)))) * cos_a
+    if p.format != "PAC2002":
+        t *= v["LFZO"]
+    r = mf.evaluate(Coefficients(p), fz, 0.0, alpha, 0.0, V)
+    assert r.t == pytest.approx(t, rel=1e-12)
+
+
+@pytest.mark.parametrize("name", list(LFZO_FILES))
+@pytest.mark.parametrize("fz,kappa,alpha,gamma", POINTS)
+def test_moment_arm_of_fx_per_format(name, fz, kappa, alpha, gamma):
+    """dMz / dSSZ2 = R0 (Fy / Fz_ref) LS Fx ([P] 4.E76, Mz = ... + s Fx): Fz_ref = F'z0 =
+    FNOMIN LFZO for a PAC2002 file (Adams), FNOMIN for an MF-Tyre file (TNO, MFeval)."""
+    p = tire_properties.load(shared_path(*LFZO_FILES[name]))
+    v = p.values
+    fz = fz * v["FNOMIN"] / 4000.0
+    q = v["SSZ2"] + 0.04
+    r0 = mf.evaluate(Coefficients(p), fz, kappa, alpha, gamma, V)
+    r1 = mf.evaluate(Coefficients(p.with_values(SSZ2=q)), fz, kappa, alpha, gamma, V)
+    ref = v["FNOMIN"] * (v["LFZO"] if p.format == "PAC2002" else 1.0)
+    expected = v["UNLOADED_RADIUS"] * 0.04 * r0.fy / ref * v["LS"] * r0.fx
+    assert abs(expected) > 1.0
+    assert r1.mz - r0.mz == pytest.approx(expected, rel=1e-9)
