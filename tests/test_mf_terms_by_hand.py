@@ -159,6 +159,23 @@ def test_turn_slip_trail_reduction_zeta5(tmp_path, fz, phit, gamma, omega, alpha
     assert t5 == pytest.approx(t4 * zeta5, rel=1e-11)
 
 
+def _spin_torque(v, fz, gamma, phi, muy):
+    """(D_r,phi, M_zp,inf): the spin torque peak term of D_r (zeta8 - 1) and its limit
+    ([P] 4.E93-4.E99): D_r,phi = D_drp sin(C_drp atan(B_drp R0 phi)), C_drp = QDRP1,
+    D_drp = M_zp,inf / sin(pi/2 C_drp), M_zp,inf = QCRP1 |mu_y| R0 Fz sqrt(Fz / F'z0) LMP,
+    B_drp = K_zgr0 / (C_drp D_drp (1 - eps_gamma)),
+    K_zgr0 = Fz R0 (QDZ8 + QDZ9 dfz + (QDZ10 + QDZ11 dfz) |gamma|) LKZC."""
+    r0, fz0p = v["UNLOADED_RADIUS"], v["FNOMIN"] * v["LFZO"]
+    dfz = (fz - fz0p) / fz0p
+    mzp_inf = v["QCRP1"] * abs(muy) * r0 * fz * math.sqrt(fz / fz0p) * v["LMP"]
+    cdrp = v["QDRP1"]
+    ddrp = mzp_inf / math.sin(0.5 * math.pi * cdrp)
+    kzgr0 = fz * r0 * (v["QDZ8"] + v["QDZ9"] * dfz
+                       + (v["QDZ10"] + v["QDZ11"] * dfz) * abs(gamma)) * v["LKZC"]
+    bdrp = kzgr0 / (cdrp * ddrp * (1.0 - _eps_gamma(v, fz)))
+    return ddrp * math.sin(cdrp * math.atan(bdrp * r0 * phi)), mzp_inf
+
+
 @pytest.mark.parametrize("fz", [3000.0, 7000.0])
 @pytest.mark.parametrize("phit", [0.4, -0.9])
 @pytest.mark.parametrize("gamma", [0.0, math.radians(3.0)])
@@ -184,13 +201,7 @@ def test_turn_slip_residual_torque_peak_zeta8(tmp_path, fz, phit, gamma):
     ar0 = abs(r0 * phi)
     byp = v["PDYP1"] * (1.0 + v["PDYP2"] * dfz)
     zeta2 = math.cos(math.atan(byp * (ar0 + v["PDYP4"] * math.sqrt(ar0))))
-    mzp_inf = v["QCRP1"] * abs(r.muy) * r0 * fz * math.sqrt(fz / fz0p) * v["LMP"]
-    cdrp = v["QDRP1"]
-    ddrp = mzp_inf / math.sin(0.5 * math.pi * cdrp)
-    kzgr0 = fz * r0 * (v["QDZ8"] + v["QDZ9"] * dfz
-                       + (v["QDZ10"] + v["QDZ11"] * dfz) * abs(gamma)) * v["LKZC"]
-    bdrp = kzgr0 / (cdrp * ddrp * (1.0 - eps))
-    drp = ddrp * math.sin(cdrp * math.atan(bdrp * r0 * phi))
+    drp, _ = _spin_torque(v, fz, gamma, phi, r.muy)
     # lmuy = LMUY (LMUV = 0): the Dr of 4.E47 carries lambda_muy, not mu_y
     dr = fz * r0 * (v["QDZ6"] + v["QDZ7"] * dfz) * v["LRES"] * zeta2 * v["LMUY"]
     assert abs(drp) > 1.0
@@ -238,13 +249,7 @@ def _spin_by_hand(v, fz, alpha, gamma, phit, omega, r4, r4_g0):
     ar = alpha + shy + svy / kya                                     # 4.E37-38
     zeta6 = math.cos(math.atan(v["QBRP1"] * rphi))                   # 4.E102
     br = (v["QBZ9"] * v["LKY"] / lmuy + v["QBZ10"] * by * cy) * zeta6
-    mzp_inf = v["QCRP1"] * abs(r4.muy) * r0 * fz * math.sqrt(fz / fz0p) * v["LMP"]
-    cdrp = v["QDRP1"]
-    ddrp = mzp_inf / math.sin(0.5 * math.pi * cdrp)
-    kzgr0 = fz * r0 * (v["QDZ8"] + v["QDZ9"] * dfz
-                       + (v["QDZ10"] + v["QDZ11"] * dfz) * abs(gamma)) * v["LKZC"]
-    bdrp = kzgr0 / (cdrp * ddrp * (1.0 - eps))
-    drp = ddrp * math.sin(cdrp * math.atan(bdrp * rphi))             # zeta8 - 1
+    drp, mzp_inf = _spin_torque(v, fz, gamma, phi, r4.muy)         # zeta8 - 1
     mzp90 = mzp_inf * (2.0 / math.pi) * math.atan(v["QCRP2"] * r0 * abs(phit))   # 4.E103
     zeta7 = (2.0 / math.pi) * math.acos(max(-1.0, min(1.0, mzp90 / abs(drp))))   # 4.E104
     dr = fz * r0 * (v["QDZ6"] + v["QDZ7"] * dfz) * v["LRES"] * zeta2 * lmuy * math.cos(alpha)
