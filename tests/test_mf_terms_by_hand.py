@@ -327,3 +327,31 @@ def test_moment_arm_of_fx_per_format(name, fz, kappa, alpha, gamma):
     expected = v["UNLOADED_RADIUS"] * 0.04 * r0.fy / ref * v["LS"] * r0.fx
     assert abs(expected) > 1.0
     assert r1.mz - r0.mz == pytest.approx(expected, rel=1e-9)
+
+
+# ---- LGAX, LGAY, LGAZ: the camber scaling of MF 5.2 / PAC2002 [A] -------------------------
+@pytest.mark.parametrize("name", ["MF5.2", "MF5.2 scaled"])
+@pytest.mark.parametrize("gamma", [math.radians(3.0), math.radians(-4.0)])
+@pytest.mark.parametrize("k", [0.6, 1.4])
+def test_camber_scaling_factors_scale_the_camber(name, gamma, k):
+    """Adams PAC2002: gamma_x = gamma LGAX (in mu_x), gamma_y = gamma LGAY (mu_y, K_ya, S_Hy,
+    S_Vy, E_y), gamma_z = gamma LGAZ (the Mz terms: B_t, D_t, S_Ht, E_t, D_r). So with one
+    factor k, the quantities of that camber are those of the tyre with factor 1 at camber
+    k gamma. (MFeval does not read these factors: the grids have them at 1.) At kappa = 0 the
+    trail depends on gamma_z only (alpha_t,eq = alpha_t)."""
+    p = _params(name)
+    c1 = Coefficients(p)
+    a = math.radians(4.0)
+    ref = mf.evaluate(c1, 5000.0, 0.0, a, k * gamma, V)
+    base = mf.evaluate(c1, 5000.0, 0.0, a, gamma, V)
+    rx = mf.evaluate(Coefficients(p.with_values(LGAX=k)), 5000.0, 0.0, a, gamma, V)
+    ry = mf.evaluate(Coefficients(p.with_values(LGAY=k)), 5000.0, 0.0, a, gamma, V)
+    rz = mf.evaluate(Coefficients(p.with_values(LGAZ=k)), 5000.0, 0.0, a, gamma, V)
+    assert rx.mux == pytest.approx(ref.mux, rel=1e-14) and rx.mux != base.mux
+    assert rx.muy == base.muy and rx.kya == base.kya and rx.t == base.t
+    assert ry.muy == pytest.approx(ref.muy, rel=1e-14) and ry.muy != base.muy
+    assert ry.kya == pytest.approx(ref.kya, rel=1e-14) and ry.fy != base.fy
+    assert ry.fy == pytest.approx(ref.fy, rel=1e-12)       # kappa = 0: Fy0 of gamma_y only
+    assert ry.mux == base.mux and ry.t == base.t
+    assert rz.t == pytest.approx(ref.t, rel=1e-13) and rz.t != base.t
+    assert rz.mux == base.mux and rz.muy == base.muy and rz.fy == base.fy
