@@ -92,11 +92,15 @@ def test_rolling_resistance_terms(name, fz, kappa, alpha, gamma, key, q, vx):
 @pytest.mark.parametrize("fz,kappa,alpha,gamma", POINTS)
 @pytest.mark.parametrize("side", [1, -1])
 @pytest.mark.parametrize("key,value", [("QSX12", 0.3), ("QSX13", 0.05), ("QSX14", 0.4)])
-def test_mf61_overturning_moment_terms(fz, kappa, alpha, gamma, side, key, value):
+@pytest.mark.parametrize("only", [False, True])
+def test_mf61_overturning_moment_terms(fz, kappa, alpha, gamma, side, key, value, only):
     """MFeval (MF 6.1): Mx += R0 LMX (-QSX12 gamma |gamma| Fz + QSX13 Fy + QSX14 |gamma| Fy),
     for the tyre as fitted; the mirrored tyre (side -1) at (alpha, gamma) is the fitted one at
-    (-alpha, -gamma) with Fy and Mx turned."""
+    (-alpha, -gamma) with Fy and Mx turned. ``only``: the file's QSX4 and QSX10 set to 0, so
+    that the QSX12-QSX14 term is the file's only extended Mx term (it must still count)."""
     p = _params("MF6.1")
+    if only:
+        p = p.with_values(QSX4=0.0, QSX10=0.0)
     v = p.values
     c0, c1 = Coefficients(p, side=side), Coefficients(p.with_values(**{key: value}), side=side)
     r0 = mf.evaluate(c0, fz, kappa, alpha, gamma, V)
