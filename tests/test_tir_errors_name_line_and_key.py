@@ -183,3 +183,51 @@ def test_mf52_ignores_mf6_keys_and_mf6_ignores_phy3():
     r1 = mf.evaluate(mf.Coefficients(q), 4000.0, 0.0, 0.03, 0.05, 16.6)
     r2 = mf.evaluate(mf.Coefficients(q2), 4000.0, 0.0, 0.03, 0.05, 16.6)
     assert r1 == r2 and not math.isnan(r1.fy)
+
+
+def _without(name, keys):
+    text = open(shared_path("tir", name), encoding="utf-8").read()
+    lines = [ln for ln in text.splitlines(keepends=True)
+             if not any(re.match(rf"\s*{k}\s*=", ln) for k in keys)]
+    assert len(lines) == len(text.splitlines()) - len(keys)
+    return tire_properties.from_tir(parse_text("".join(lines), "mem.tir"))
+
+
+def test_missing_inflpres_is_the_nominal_pressure_with_a_warning():
+    """MF 6.1 without INFLPRES: the tyre runs at NOMPRES (dpi = 0, [P] 4.E2b), said loudly."""
+    p = _without("MagicFormula61_Parameters.tir", ["INFLPRES"])
+    assert p.values["INFLPRES"] == p.values["NOMPRES"]
+    assert any("INFLPRES missing" in w for w in p.warnings)
+    c = mf.Coefficients(p)
+    assert c.DPI0 == 0.0
+    r = mf.evaluate(c, 4000.0, 0.05, 0.05, 0.01, 16.6)
+    assert r == mf.evaluate(c, 4000.0, 0.05, 0.05, 0.01, 16.6, pressure=p.values["NOMPRES"])
+
+
+def test_missing_pressure_range_does_not_limit():
+    """MF 6.1 without PRESMIN / PRESMAX: no pressure range, so no pressure is limited."""
+    p = _without("MagicFormula61_Parameters.tir", ["PRESMIN", "PRESMAX"])
+    assert p.values["PRESMIN"] == 0.0 and p.values["PRESMAX"] == math.inf
+    c = mf.Coefficients(p)
+    for pressure in (50000.0, 900000.0):
+        assert not mf.evaluate(c, 4000.0, 0.0, 0.05, 0.0, 16.6, pressure=pressure).flags
+
+
+def test_missing_use_mode_is_combined_steady_state_with_a_warning():
+    p = _without("MagicFormula61_Parameters.tir", ["USE_MODE"])
+    assert p.use_mode.code == 4 and p.use_mode.combined and not p.use_mode.transient
+    assert any("USE_MODE missing" in w for w in p.warnings)
+
+
+def test_missing_combined_slip_coefficients_reduce_to_uncombined_with_a_warning():
+    """Without RBX*, RBY*, RVY*..., G_xa = G_yk = 1 and S_Vyk = 0 (tire_properties): combined
+    slip is then the uncombined model (USE_MODE 3) exactly, and the file is warned about."""
+    keys = list(tire_properties.COMBINED_KEYS)
+    p = _without("MagicFormula52_Parameters.tir", keys)
+    assert all(p.values[k] == 0.0 for k in keys)
+    assert any("no combined-slip coefficients" in w for w in p.warnings)
+    comb, unc = mf.Coefficients(p, use_mode=4), mf.Coefficients(p, use_mode=3)
+    for kappa, alpha in ((0.1, 0.05), (-0.2, -0.1)):
+        a = mf.evaluate(comb, 4000.0, kappa, alpha, 0.02, 16.6)
+        b = mf.evaluate(unc, 4000.0, kappa, alpha, 0.02, 16.6)
+        assert (a.fx, a.fy) == (b.fx, b.fy)
