@@ -212,9 +212,11 @@ def test_turn_slip_residual_torque_peak_zeta8(tmp_path, fz, phit, gamma):
     assert r.mzr == pytest.approx(dr + drp, rel=1e-10)
 
 
-def _spin_by_hand(v, fz, alpha, gamma, phit, omega, r4, r4_g0):
+def _spin_by_hand(v, fz, alpha, gamma, phit, omega, r4, r4_g0, vx=V):
     """Fy and Mzr of the MF 6.1 tyre in turn-slip mode at kappa = 0 (G_yk = 1, S_Vyk = 0),
-    Vx = V > 0, from [P] 4.3.3 as MFeval 4.3 writes it (its calculateFy0 / calculateMz):
+    from [P] 4.3.3 as MFeval 4.3 writes it (its calculateFy0 / calculateMz); reversing
+    (vx < 0) as the README table "Driving backwards" decides: the ply steer PHY1-2, D_Hyp
+    (4.E86) and D_r (4.E47) turn with sgn(Vx), the rest does not:
     ``r4``, ``r4_g0``: the same point without turn slip (USE_MODE 4) at gamma and at gamma 0,
     for K_ya and mu_y (pinned by the grids). Returns (Fy, Mzr)."""
     r0, fz0p = v["UNLOADED_RADIUS"], v["FNOMIN"] * v["LFZO"]
@@ -222,8 +224,9 @@ def _spin_by_hand(v, fz, alpha, gamma, phit, omega, r4, r4_g0):
     dpi = (v["INFLPRES"] - v["NOMPRES"]) / v["NOMPRES"]
     eps = _eps_gamma(v, fz)                                          # 4.90
     ta = math.tan(alpha)
-    vc = math.hypot(V, V * ta)
+    vc = math.hypot(vx, vx * ta)
     phi = phit + (1.0 - eps) * omega * math.sin(gamma) / vc          # 4.76
+    dirn = math.copysign(1.0, vx)
     rphi = r0 * phi
     zeta2 = math.cos(math.atan(v["PDYP1"] * (1.0 + v["PDYP2"] * dfz)
                                / math.sqrt(1.0 + (v["PDYP3"] * ta) ** 2)
@@ -232,14 +235,14 @@ def _spin_by_hand(v, fz, alpha, gamma, phit, omega, r4, r4_g0):
     kya, kya0 = r4.kya * zeta3, r4_g0.kya * zeta3
     lmuy = v["LMUY"]
     kyg0 = fz * (v["PKY6"] + v["PKY7"] * dfz) * (1.0 + v["PPY5"] * dpi) * v["LKYC"]   # 4.E30
-    chp, dhp = v["PHYP1"], v["PHYP2"] + v["PHYP3"] * dfz             # 4.E85-86 (Vx > 0)
+    chp, dhp = v["PHYP1"], (v["PHYP2"] + v["PHYP3"] * dfz) * dirn    # 4.E85-86
     ehp = min(v["PHYP4"], 1.0)                                       # 4.E87
     bhp = kyg0 / (1.0 - eps) / (chp * dhp * kya0)                    # 4.E88-89
     x = bhp * rphi
     shyp = dhp * math.sin(chp * math.atan(x - ehp * (x - math.atan(x))))   # 4.E80
     svyg = fz * (v["PVY3"] + v["PVY4"] * dfz) * gamma * v["LKYC"] * lmuy * zeta2   # 4.E28
     zeta4 = 1.0 + shyp - svyg / kya                                  # 4.E84
-    shy = (v["PHY1"] + v["PHY2"] * dfz) * v["LHY"] + zeta4 - 1.0     # 4.E27
+    shy = (v["PHY1"] + v["PHY2"] * dfz) * v["LHY"] * dirn + zeta4 - 1.0   # 4.E27
     svy = fz * (v["PVY1"] + v["PVY2"] * dfz) * v["LVY"] * lmuy * zeta2 + svyg   # 4.E29
     ay = alpha + shy
     cy = v["PCY1"] * v["LCY"]
@@ -256,7 +259,8 @@ def _spin_by_hand(v, fz, alpha, gamma, phit, omega, r4, r4_g0):
     drp, mzp_inf = _spin_torque(v, fz, gamma, phi, r4.muy)         # zeta8 - 1
     mzp90 = mzp_inf * (2.0 / math.pi) * math.atan(v["QCRP2"] * r0 * abs(phit))   # 4.E103
     zeta7 = (2.0 / math.pi) * math.acos(max(-1.0, min(1.0, mzp90 / abs(drp))))   # 4.E104
-    dr = fz * r0 * (v["QDZ6"] + v["QDZ7"] * dfz) * v["LRES"] * zeta2 * lmuy * math.cos(alpha)
+    dr = (fz * r0 * (v["QDZ6"] + v["QDZ7"] * dfz) * v["LRES"] * zeta2 * lmuy * math.cos(alpha)
+          * dirn)
     mzr = (dr + drp) * math.cos(zeta7 * math.atan(br * ar))          # 4.E75
     return fy, mzr
 
@@ -265,16 +269,17 @@ def _spin_by_hand(v, fz, alpha, gamma, phit, omega, r4, r4_g0):
 @pytest.mark.parametrize("phit", [0.4, -0.9])
 @pytest.mark.parametrize("gamma", [0.0, math.radians(3.0), math.radians(-5.0)])
 @pytest.mark.parametrize("alpha", [math.radians(2.0), math.radians(-5.0)])
-def test_turn_slip_side_force_and_residual_torque(tmp_path, fz, phit, gamma, alpha):
+@pytest.mark.parametrize("vx", [V, -V])
+def test_turn_slip_side_force_and_residual_torque(tmp_path, fz, phit, gamma, alpha, vx):
     """Fy (the spin's horizontal shift S_Hy,phi = zeta4 - 1 and its camber part, 4.E80-4.E89)
     and Mzr (zeta6, zeta7, zeta8) in turn-slip mode against the hand calculation above."""
     p, v = _turn_slip_file(tmp_path, TS_CHANGED)
     c5, c4 = Coefficients(p, use_mode=5), Coefficients(p, use_mode=4)
-    omega = 50.0
-    r = mf.evaluate(c5, fz, 0.0, alpha, gamma, V, omega=omega, phit=phit)
-    r4 = mf.evaluate(c4, fz, 0.0, alpha, gamma, V, omega=omega)
-    r4_g0 = mf.evaluate(c4, fz, 0.0, alpha, 0.0, V, omega=omega)
-    fy, mzr = _spin_by_hand(v, fz, alpha, gamma, phit, omega, r4, r4_g0)
+    omega = math.copysign(50.0, vx)                 # rolling the way it travels
+    r = mf.evaluate(c5, fz, 0.0, alpha, gamma, vx, omega=omega, phit=phit)
+    r4 = mf.evaluate(c4, fz, 0.0, alpha, gamma, vx, omega=omega)
+    r4_g0 = mf.evaluate(c4, fz, 0.0, alpha, 0.0, vx, omega=omega)
+    fy, mzr = _spin_by_hand(v, fz, alpha, gamma, phit, omega, r4, r4_g0, vx)
     assert abs(fy - r4.fy) > 50.0            # the spin moves the force
     assert r.fy == pytest.approx(fy, rel=1e-9, abs=1e-9)
     assert r.mzr == pytest.approx(mzr, rel=1e-9, abs=1e-9)
