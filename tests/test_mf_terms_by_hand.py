@@ -364,3 +364,23 @@ def test_camber_scaling_factors_scale_the_camber(name, gamma, k):
     assert ry.mux == base.mux and ry.t == base.t
     assert rz.t == pytest.approx(ref.t, rel=1e-13) and rz.t != base.t
     assert rz.mux == base.mux and rz.muy == base.muy and rz.fy == base.fy
+
+
+# ---- the Python entry points run at the file's operating pressure INFLPRES -------------------
+@pytest.mark.parametrize("fz", [2000.0, 6000.0])
+def test_entry_points_default_to_the_operating_pressure(fz):
+    """slip_stiffness_x, cornering_stiffness and effective_rolling_radius(_array) without a
+    pressure take the file's INFLPRES (dpi = (INFLPRES - NOMPRES) / NOMPRES, [P] 4.E2b), as
+    evaluate does (whose K_xk, K_ya, R_e at INFLPRES = 330 kPa are MFeval's pressure rows,
+    test_oracle_extended); a file with INFLPRES != NOMPRES, so a default of dpi = 0 shows."""
+    p = _params("MF6.1").with_values(INFLPRES=330000.0)
+    c = Coefficients(p, use_mode=4)
+    fz0p = p.values["FNOMIN"] * p.values["LFZO"]
+    omega = 55.0
+    r = mf.evaluate(c, fz, 0.0, 0.0, 0.0, V, omega=omega)
+    assert r.kxk != mf.evaluate(c, fz, 0.0, 0.0, 0.0, V, omega=omega, pressure=260000.0).kxk
+    assert mf.slip_stiffness_x(c, fz, (fz - fz0p) / fz0p) == pytest.approx(r.kxk, rel=1e-14)
+    assert mf.cornering_stiffness(c, fz, 0.0) == pytest.approx(r.kya, rel=1e-14)
+    assert mf.effective_rolling_radius(c, fz, omega) == pytest.approx(r.re, rel=1e-14)
+    assert mf.effective_rolling_radius_array(c, [fz, fz], omega)[1] == pytest.approx(r.re,
+                                                                                      rel=1e-14)
