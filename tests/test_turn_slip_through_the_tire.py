@@ -89,7 +89,7 @@ def test_transient_spin_slip_relaxes_to_eq17_with_sigma_alpha(params, case):
 
 
 @pytest.mark.parametrize("case", CASES, ids=IDS)
-@pytest.mark.xfail(condition=True, strict=False, reason="defect found 04:45: step_wheel "
+@pytest.mark.xfail(condition=True, strict=False, reason="defect found 04:10: step_wheel "
                    "passes the spin phi but no turn slip phi_t, so M_zphi90 is 0 with a yaw "
                    "rate (Mz off by up to 0.2 N m here); fixed after the held-out run")
 def test_steady_tyre_with_yaw_rate_equals_evaluate_with_turn_slip(params, case):
