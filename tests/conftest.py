@@ -33,3 +33,51 @@ def default_params():
 @pytest.fixture(scope="session")
 def default_coeffs(default_params):
     return mf.Coefficients(default_params)
+
+
+# Third-party tyres and MFeval grids used by several test files (loaded once a session;
+# tests must not mutate them: make a Tire or a copy instead).
+@pytest.fixture(scope="session")
+def p52():
+    return tire_properties.load(shared_path("tir", "MagicFormula52_Parameters.tir"))
+
+
+@pytest.fixture(scope="session")
+def p61():
+    return tire_properties.load(shared_path("tir", "MagicFormula61_Parameters.tir"))
+
+
+@pytest.fixture(scope="session")
+def scaled():
+    """The rescaled MF 5.2 tyre kept beside its grid (LFZO 0.85 and 21 other factors != 1)."""
+    return tire_properties.load(shared_path("oracle", "mfeval", "MagicFormula52_scaled.tir"))
+
+
+@pytest.fixture(scope="session")
+def grid52():
+    return load_oracle("MagicFormula52_Parameters_useMode111.csv.gz")
+
+
+@pytest.fixture(scope="session")
+def grid61():
+    return load_oracle("MagicFormula61_Parameters_useMode111.csv.gz")
+
+
+@pytest.fixture(scope="session")
+def grid61_pressure():
+    return load_oracle("MagicFormula61_Parameters_pressure_useMode111.csv.gz")
+
+
+@pytest.fixture(scope="session")
+def scaled_grid():
+    return load_oracle("MagicFormula52_scaled_useMode111.csv.gz")
+
+
+def my_load_factor(name: str, values: dict, ratio: float) -> float:
+    """The factor My takes when the load is held at a limit (FZMIN or FZMAX) while the
+    unlimited load is `ratio` times the limit (MFeval's rule): My ~ Fz in MF 5.2 (no Fz
+    inside), My ~ Fz^QSY7 in MF 6.1 files whose QSY5 = QSY6 = 0 (asserted here)."""
+    if name.startswith("MF6"):
+        assert values["QSY5"] == 0.0 and values["QSY6"] == 0.0
+        return ratio ** values["QSY7"]
+    return ratio

@@ -10,20 +10,8 @@ pressure term is seen on its own. The Tire at that pressure must use the same le
 import numpy as np
 import pytest
 
-from tire_model import magic_formula as mf, relaxation, tire_properties
+from tire_model import magic_formula as mf, relaxation
 from tire_model.transient import Tire
-
-from .conftest import load_oracle, shared_path
-
-
-@pytest.fixture(scope="module")
-def grid():
-    return load_oracle("MagicFormula61_Parameters_pressure_useMode111.csv.gz")
-
-
-@pytest.fixture(scope="module")
-def p61():
-    return tire_properties.load(shared_path("tir", "MagicFormula61_Parameters.tir"))
 
 
 def test_pressure_terms_of_the_carcass_differ_in_this_file(p61):
@@ -31,9 +19,9 @@ def test_pressure_terms_of_the_carcass_differ_in_this_file(p61):
 
 
 @pytest.mark.parametrize("pressure", [200000.0, 330000.0, 400000.0])
-def test_carcass_stiffness_and_relaxation_lengths_at_pressure(grid, p61, pressure):
-    at = grid[(grid["in_P_Pa"] == pressure) & (grid["in_kappa"] == 0.0)
-              & (grid["in_alpha_deg"] == 0.0)]
+def test_carcass_stiffness_and_relaxation_lengths_at_pressure(grid61_pressure, p61, pressure):
+    g = grid61_pressure
+    at = g[(g["in_P_Pa"] == pressure) & (g["in_kappa"] == 0.0) & (g["in_alpha_deg"] == 0.0)]
     assert len(at) == 6                                   # 3 loads x 2 cambers
     c = mf.Coefficients(p61)
     dpi = (pressure - p61.values["NOMPRES"]) / p61.values["NOMPRES"]

@@ -12,16 +12,10 @@ z up), computed here with numpy's cross product.
 import numpy as np
 import pytest
 
-from tire_model import tire_properties
 from tire_model.kinematics import ContactState
 from tire_model.transient import Tire
 
-from .conftest import load_oracle, shared_path
-
-
-@pytest.fixture(scope="module")
-def p52():
-    return tire_properties.load(shared_path("tir", "MagicFormula52_Parameters.tir"))
+from .conftest import load_oracle
 
 
 def test_loaded_radius_of_the_linear_spring_is_mfevals(p52):

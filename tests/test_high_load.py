@@ -21,7 +21,7 @@ import pytest
 
 from tire_model import magic_formula as mf, tire_properties
 
-from .conftest import load_oracle, shared_path
+from .conftest import load_oracle, my_load_factor, shared_path
 
 TOL = 1e-6   # N, N m: as the grids themselves (issue 11)
 F1, F2 = 8000.0, 10000.0   # the lowered FZMAX and a grid load above it
@@ -73,11 +73,6 @@ def test_forces_and_moments_take_the_load_limited_to_fzmax(name, ours, theirs):
 @pytest.mark.parametrize("name", sorted(GRIDS))
 def test_rolling_resistance_takes_the_unlimited_load(name):
     at1, res, v = _rows(name)
-    if name.startswith("MF6"):
-        assert v["QSY5"] == 0.0 and v["QSY6"] == 0.0
-        factor = (F2 / F1) ** v["QSY7"]
-    else:
-        factor = F2 / F1
-    expected = factor * at1["My"]
+    expected = my_load_factor(name, v, F2 / F1) * at1["My"]
     assert np.abs(expected - at1["My"]).max() > 1.0     # the rule matters at these points
     _worst(name, "My", res.my, expected)

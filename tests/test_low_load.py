@@ -24,7 +24,7 @@ import pytest
 
 from tire_model import magic_formula as mf, tire_properties
 
-from .conftest import load_oracle, shared_path
+from .conftest import load_oracle, my_load_factor, shared_path
 
 TOL = 1e-6   # N, N m: as the grids themselves (issue 11)
 F1, F2 = 2000.0, 4000.0   # a grid load and the raised FZMIN above it
@@ -99,12 +99,7 @@ def test_overturning_moment_reduced_below_fzmin(name):
 
 def test_rolling_resistance_reduced_below_fzmin(low):
     name, d, res, v = low
-    if name.startswith("MF6"):
-        assert v["QSY5"] == 0.0 and v["QSY6"] == 0.0
-        factor = (F1 / F2) ** v["QSY7"]
-    else:
-        factor = F1 / F2
-    expected = factor * d["My"]
+    expected = my_load_factor(name, v, F1 / F2) * d["My"]
     assert np.abs(expected - d["My"]).max() > 1.0
     _worst(name, "My", res.my, expected)
 

@@ -18,11 +18,6 @@ V = 16.6
 
 
 @pytest.fixture(scope="module")
-def p61():
-    return tire_properties.load(shared_path("tir", "MagicFormula61_Parameters.tir"))
-
-
-@pytest.fixture(scope="module")
 def p62():
     return tire_properties.load(shared_path("tir", "MagicFormula62_Parameters.tir"))
 

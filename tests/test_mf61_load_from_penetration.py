@@ -11,21 +11,8 @@ forces). The MF 6.1 file has Q_RE0 = 0.9997 and Q_V1 = 6.2e-4, so R_omega - R0 i
 import numpy as np
 import pytest
 
-from tire_model import tire_properties
 from tire_model.kinematics import ContactState
 from tire_model.transient import Tire
-
-from .conftest import load_oracle, shared_path
-
-
-@pytest.fixture(scope="module")
-def grid():
-    return load_oracle("MagicFormula61_Parameters_useMode111.csv.gz")
-
-
-@pytest.fixture(scope="module")
-def p61():
-    return tire_properties.load(shared_path("tir", "MagicFormula61_Parameters.tir"))
 
 
 def _contact(p, r):
@@ -34,9 +21,9 @@ def _contact(p, r):
                         fz=None, penetration=p.UNLOADED_RADIUS - r["Rl"])
 
 
-def test_vertical_load_from_the_loaded_radius_is_mfevals_fz(grid, p61):
+def test_vertical_load_from_the_loaded_radius_is_mfevals_fz(grid61, p61):
     tire = Tire(p61, model="steady")
-    rows = grid[::7]                        # 1,816 rows: every Fz, spin and force level
+    rows = grid61[::7]                        # 1,816 rows: every Fz, spin and force level
     rel = []
     for r in rows:
         tire.state.fx, tire.state.fy = r["Fx"], r["Fy"]
@@ -48,10 +35,10 @@ def test_vertical_load_from_the_loaded_radius_is_mfevals_fz(grid, p61):
     assert worst <= 1e-12
 
 
-def test_tire_step_carries_mfevals_fz_at_its_loaded_radius(grid, p61):
+def test_tire_step_carries_mfevals_fz_at_its_loaded_radius(grid61, p61):
     """The same through Tire.step (the load the forces are evaluated at), at a few spins:
     omega = 0 (kappa = -1, R_omega = Q_RE0 R0 < R0) and fast rolling (R_omega > R0)."""
-    rows = grid[(grid["in_alpha_deg"] == 4) & np.isin(grid["in_kappa"], (-1.0, 0.0, 0.5))]
+    rows = grid61[(grid61["in_alpha_deg"] == 4) & np.isin(grid61["in_kappa"], (-1.0, 0.0, 0.5))]
     assert len(rows) == 30
     for r in rows:
         tire = Tire(p61, model="steady")

@@ -15,23 +15,10 @@ import math
 
 import pytest
 
-from tire_model import tire_properties
 from tire_model.kinematics import ContactState
 from tire_model.transient import Tire
 
-from .conftest import load_oracle, shared_path
-
 DT, STEPS = 0.001, 2000
-
-
-@pytest.fixture(scope="module")
-def grid():
-    return load_oracle("MagicFormula52_Parameters_useMode111.csv.gz")
-
-
-@pytest.fixture(scope="module")
-def p52():
-    return tire_properties.load(shared_path("tir", "MagicFormula52_Parameters.tir"))
 
 
 def _mfeval(grid, fz):
@@ -47,8 +34,8 @@ def _settle(tire, cs):
 
 @pytest.mark.parametrize("fz", [4000.0, 8000.0])
 @pytest.mark.parametrize("spin", [2.0, -3.0])
-def test_wheel_spinning_on_the_spot_slides_at_mu_x(grid, p52, fz, spin):
-    mux, muy, kxk, _ = _mfeval(grid, fz)
+def test_wheel_spinning_on_the_spot_slides_at_mu_x(grid52, p52, fz, spin):
+    mux, muy, kxk, _ = _mfeval(grid52, fz)
     assert abs(mux / muy - 1.0) > 0.03
     tire = Tire(p52, low_speed_damping=0.0)
     out = _settle(tire, ContactState(vx=0.0, vy=0.0, omega=spin, gamma=0.0, yaw_rate=0.0,
@@ -60,8 +47,8 @@ def test_wheel_spinning_on_the_spot_slides_at_mu_x(grid, p52, fz, spin):
 
 @pytest.mark.parametrize("fz", [4000.0, 8000.0])
 @pytest.mark.parametrize("vy", [0.05, -0.2])
-def test_wheel_pushed_sideways_at_standstill_slides_at_mu_y(grid, p52, fz, vy):
-    _, muy, _, kya = _mfeval(grid, fz)
+def test_wheel_pushed_sideways_at_standstill_slides_at_mu_y(grid52, p52, fz, vy):
+    _, muy, _, kya = _mfeval(grid52, fz)
     tire = Tire(p52, low_speed_damping=0.0)
     out = _settle(tire, ContactState(vx=0.0, vy=vy, omega=0.0, gamma=0.0, yaw_rate=0.0,
                                      fz=fz))

@@ -24,26 +24,11 @@ from tire_model import magic_formula as mf, relaxation, tire_properties
 from tire_model.kinematics import ContactState, contact_from_slips
 from tire_model.transient import AIRBORNE, LOW_SPEED_DAMPING, Tire
 
-from .conftest import load_oracle, shared_path
+from .conftest import shared_path
 from .test_oracle_extended import _with_format
 
 DEG = math.pi / 180.0
 D_LOW = 770.0     # N s/m at standstill: report eq. 23, 2 x 385
-
-
-@pytest.fixture(scope="module")
-def scaled():
-    return tire_properties.load(shared_path("oracle", "mfeval", "MagicFormula52_scaled.tir"))
-
-
-@pytest.fixture(scope="module")
-def scaled_grid():
-    return load_oracle("MagicFormula52_scaled_useMode111.csv.gz")
-
-
-@pytest.fixture(scope="module")
-def p52():
-    return tire_properties.load(shared_path("tir", "MagicFormula52_Parameters.tir"))
 
 
 def _mfeval_row(grid, fz, gamma_deg=0.0):
