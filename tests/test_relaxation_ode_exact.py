@@ -7,9 +7,9 @@ and phi2 = (z - 1 + e^-z) / z^2 are summed here from their full Taylor series (z
 taken in closed form (z > 2): an independent evaluation at every z, in particular the
 decades around the module's switch between its truncated series and its closed form.
 
-Through the Tire at 16.6 m/s (above VXLOW: no damping, no sliding limit), with a lateral
+Through the Tire at +-16.6 m/s (above VXLOW: no damping, no sliding limit), with a lateral
 speed ramp V_y(t) = q t (first-order hold: the ODE input is exactly linear) the lateral
-deflection is v(t) = q (t / b - (1 - e^(-b t)) / b^2), b = V / sigma_alpha; with a ramp of
+deflection is v(t) = q (t / b - (1 - e^(-b t)) / b^2), b = |V_x| / sigma_alpha; with a ramp of
 the slip velocity V_sx the longitudinal deflection is the same with -q and sigma_kappa;
 with ``input_hold='zero_order'`` each step sees the newest sample held, whose exact
 solution is v_(n+1) = e^(-b h) v_n + V_y(t_(n+1)) (1 - e^(-b h)) / b. A linear input is
@@ -50,18 +50,18 @@ def test_exact_step_is_the_solution_of_the_ode_with_a_linear_input(z, x0, a0, a1
     assert exact_step(x0, a0, a1, b, h) == pytest.approx(exact, rel=1e-13, abs=1e-18)
 
 
-def _ramp(tire, n, h, q, lateral):
+def _ramp(tire, n, h, q, lateral, vx=V):
     """Step from rest: V_y (or V_sx) = q t at t = k h; returns (t, output) after each step.
     For V_sx the spin is set from the rolling radius R_e at this load (the premise that R_e
     stays put is asserted)."""
     fz = 4000.0
-    re = Tire(tire.params).step(0.0, ContactState(vx=V, vy=0.0, omega=V / 0.3, gamma=0.0,
+    re = Tire(tire.params).step(0.0, ContactState(vx=vx, vy=0.0, omega=vx / 0.3, gamma=0.0,
                                                   yaw_rate=0.0, fz=fz)).re
     states = []
     for k in range(n + 1):
         t = k * h
         vy, vsx = (q * t, 0.0) if lateral else (0.0, q * t)
-        cs = ContactState(vx=V, vy=vy, omega=(V - vsx) / re, gamma=0.0, yaw_rate=0.0, fz=fz)
+        cs = ContactState(vx=vx, vy=vy, omega=(vx - vsx) / re, gamma=0.0, yaw_rate=0.0, fz=fz)
         out = tire.step(0.0 if k == 0 else h, cs)
         assert out.re == pytest.approx(re, rel=1e-12)
         states.append((t, out))
@@ -70,12 +70,13 @@ def _ramp(tire, n, h, q, lateral):
 
 @pytest.mark.parametrize("lateral", [True, False])
 @pytest.mark.parametrize("h", [0.002, 0.01])
-def test_a_ramp_in_slip_velocity_gives_the_exact_deflection(default_params, lateral, h):
+@pytest.mark.parametrize("vx", [V, -V])          # reversing: the time constant is sigma / |V_x|
+def test_a_ramp_in_slip_velocity_gives_the_exact_deflection(default_params, lateral, h, vx):
     tire = Tire(default_params)
     q = 0.5 if lateral else 0.2               # m/s^2
-    for t, out in _ramp(tire, 40, h, q, lateral):
+    for t, out in _ramp(tire, 40, h, q, lateral, vx):
         sigma = out.sigma_alpha if lateral else out.sigma_kappa
-        b = V / sigma
+        b = abs(vx) / sigma
         v = q * (t / b + math.expm1(-b * t) / (b * b))     # v(0) = 0, dv/dt = q t - b v
         if lateral:
             assert math.tan(out.alpha_t) == pytest.approx(v / sigma, rel=1e-9, abs=1e-15)
