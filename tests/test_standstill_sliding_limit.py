@@ -56,3 +56,20 @@ def test_wheel_pushed_sideways_at_standstill_slides_at_mu_y(grid52, p52, fz, vy)
     assert math.tan(out.alpha_t) == pytest.approx(math.copysign(muy * fz / abs(kya), vy),
                                                   rel=1e-12)
     assert out.kappa_t == 0.0
+
+
+@pytest.mark.parametrize("scale", [0.6, 1.3])
+def test_friction_scale_scales_both_sliding_limits(grid52, p52, scale):
+    """``friction_scale`` multiplies LMUX and LMUY (Tire docstring, README): the peak friction
+    coefficients mu_x, mu_y are proportional to them (MF 5.2: mu = (PD1 + PD2 dfz) LMU) while
+    K_xk and K_ya do not contain them, so each limit is ``scale`` times MFeval's."""
+    fz = 4000.0
+    mux, muy, kxk, kya = _mfeval(grid52, fz)
+    spin = Tire(p52, low_speed_damping=0.0, friction_scale=scale)
+    out = _settle(spin, ContactState(vx=0.0, vy=0.0, omega=2.0, gamma=0.0, yaw_rate=0.0,
+                                     fz=fz))
+    assert out.kappa_t == pytest.approx(scale * mux * fz / kxk, rel=1e-12)
+    push = Tire(p52, low_speed_damping=0.0, friction_scale=scale)
+    out = _settle(push, ContactState(vx=0.0, vy=0.05, omega=0.0, gamma=0.0, yaw_rate=0.0,
+                                     fz=fz))
+    assert math.tan(out.alpha_t) == pytest.approx(scale * muy * fz / abs(kya), rel=1e-12)
