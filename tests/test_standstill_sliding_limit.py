@@ -59,17 +59,35 @@ def test_wheel_pushed_sideways_at_standstill_slides_at_mu_y(grid52, p52, fz, vy)
 
 
 @pytest.mark.parametrize("scale", [0.6, 1.3])
-def test_friction_scale_scales_both_sliding_limits(grid52, p52, scale):
+def test_friction_scale_scales_both_sliding_limits(scaled_grid, scaled, scale):
     """``friction_scale`` multiplies LMUX and LMUY (Tire docstring, README): the peak friction
     coefficients mu_x, mu_y are proportional to them (MF 5.2: mu = (PD1 + PD2 dfz) LMU) while
-    K_xk and K_ya do not contain them, so each limit is ``scale`` times MFeval's."""
+    K_xk and K_ya do not contain them, so each limit is ``scale`` times MFeval's. The scaled
+    tyre has LMUX 0.9 and LMUY 1.1, so a scale applied to the wrong factor shows."""
     fz = 4000.0
-    mux, muy, kxk, kya = _mfeval(grid52, fz)
-    spin = Tire(p52, low_speed_damping=0.0, friction_scale=scale)
+    assert scaled.values["LMUX"] != scaled.values["LMUY"]
+    mux, muy, kxk, kya = _mfeval(scaled_grid, fz)
+    spin = Tire(scaled, low_speed_damping=0.0, friction_scale=scale)
     out = _settle(spin, ContactState(vx=0.0, vy=0.0, omega=2.0, gamma=0.0, yaw_rate=0.0,
                                      fz=fz))
     assert out.kappa_t == pytest.approx(scale * mux * fz / kxk, rel=1e-12)
-    push = Tire(p52, low_speed_damping=0.0, friction_scale=scale)
+    push = Tire(scaled, low_speed_damping=0.0, friction_scale=scale)
     out = _settle(push, ContactState(vx=0.0, vy=0.05, omega=0.0, gamma=0.0, yaw_rate=0.0,
                                      fz=fz))
     assert math.tan(out.alpha_t) == pytest.approx(scale * muy * fz / abs(kya), rel=1e-12)
+
+
+@pytest.mark.parametrize("vy", [0.05, -0.2])
+def test_the_sliding_limit_is_friction_also_under_nonlinear_relaxation(grid52, p52, vy):
+    """The limit is on the slip (friction over stiffness), not on the deflection: with eq. 25
+    shortening sigma_alpha near the friction peak, a wheel pushed sideways still slides at
+    tan alpha' = mu_y Fz / |K_ya|."""
+    fz = 4000.0
+    _, muy, _, kya = _mfeval(grid52, fz)
+    tire = Tire(p52, low_speed_damping=0.0, nonlinear=True)
+    out = _settle(tire, ContactState(vx=0.0, vy=vy, omega=0.0, gamma=0.0, yaw_rate=0.0,
+                                     fz=fz))
+    assert out.flags & 256
+    assert out.sigma_alpha < 0.9 * tire.sigmas(fz, 0.0)[1]     # eq. 25 is at work
+    assert math.tan(out.alpha_t) == pytest.approx(math.copysign(muy * fz / abs(kya), vy),
+                                                  rel=1e-12)
