@@ -280,6 +280,7 @@ def step_wheel(c, cp, g, st, inp, dt, out):
     vx, vy, omega, gamma_c = inp[I_VX], inp[I_VY], inp[I_OMEGA], inp[I_GAMMA]
     dpi, pressure = g[G_DPI], g[G_PRESSURE]
     fz, airborne = vertical_load(c, g, st, inp)
+    airborne = airborne or fz <= 0.0     # no load is no contact (README flags: airborne)
     re = mf.rolling_radius(c, fz, omega, dpi)
     vsx = vx - omega * re                                  # report eq. 6-7
     ax = abs(vx)
@@ -338,6 +339,8 @@ def step_wheel(c, cp, g, st, inp, dt, out):
         tan_at = st[S_V_ALPHA] / sa                          # eq. 20
         gt = st[S_V_GAMMA] / sa_g                            # eq. 21
         pt = st[S_V_PHI] / sa_g                              # eq. 22
+        if airborne:     # no contact, no slip (a length is 0 at Fz = 0 when FZMIN = 0)
+            kt = tan_at = gt = pt = 0.0
         if r < 1.0 and not airborne:                         # eq. 23-24
             d_low = 0.5 * g[G_K_VLOW] * (1.0 + cos(math.pi * r))
             kxk = mf.kxk(c, fz, (fz - c[FZ0P]) / c[FZ0P], dpi)
