@@ -88,7 +88,7 @@ class WheelSample:
         self.stamp_ns = stamp_ns
         if row is None:
             row = np.full(N_SAMPLE, math.nan)
-            input_row(contact, row)
+            input_row(contact, row[:N_INPUT])
             if wheel_rotation is not None:
                 row[R_WHEEL:R_HEADING] = np.ravel(wheel_rotation)
             row[R_HEADING], row[R_HEADING + 1] = contact.rotation[0][0], contact.rotation[1][0]
