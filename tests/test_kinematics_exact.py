@@ -31,31 +31,10 @@ from tire_model.tire_grid import TireGrid, sample_from_wheel_state, wheel_frame_
 from tire_model.transient import (I_GAMMA, I_OMEGA, I_PENETRATION, I_PENETRATION_RATE,
                                   I_RPC_X, I_RPC_Y, I_RPC_Z, I_VX, I_VY, I_YAW_RATE, Tire)
 
+from .hand_rotations import axis_angle, qmul, qrot, qrot_inv
+
 DEG = math.pi / 180.0
 MS = 1_000_000
-
-
-def qmul(a, b):
-    """Hamilton product a b of quaternions (x, y, z, w)."""
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
-    return (aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz)
-
-
-def axis_angle(axis, angle):
-    s = math.sin(angle / 2)
-    return (axis[0] * s, axis[1] * s, axis[2] * s, math.cos(angle / 2))
-
-
-def qrot(q, v):
-    """q v q* (the vector v rotated by the unit quaternion q)."""
-    conj = (-q[0], -q[1], -q[2], q[3])
-    return np.array(qmul(qmul(q, (v[0], v[1], v[2], 0.0)), conj)[:3])
-
-
-def qrot_inv(q, v):
-    return qrot((-q[0], -q[1], -q[2], q[3]), v)
 
 
 def pose(yaw, g, spin):
