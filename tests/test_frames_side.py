@@ -30,4 +30,6 @@ def test_use_mode_override_decides_the_mirroring(default_params):
     assert frames.tire_side_sign(p, None, use_mode=4) == 1
     assert frames.tire_side_sign(p, None, use_mode=-14) == -1
     assert frames.tire_side_sign(p, None, use_mode=14) == 1
+    assert frames.tire_side_sign(p, None, use_mode=0) == 1     # 0 is not negative
+    assert frames.tire_side_sign(p, "left", use_mode=0) == frames.side_sign(p.tyreside, "left")
 
