@@ -222,3 +222,17 @@ def test_sample_built_from_a_contact_state_keeps_both_frames(default_params, yaw
     f_hand, m_hand = _hand_wheel_wrench(case, out.force, out.moment)
     np.testing.assert_allclose(f_w, f_hand, rtol=1e-12, atol=1e-9)
     np.testing.assert_allclose(m_w, m_hand, rtol=1e-12, atol=1e-9)
+
+
+@pytest.mark.parametrize("arm", [(0.04, 0.012, -0.29), (-0.03, -0.02, -0.30)])
+def test_moment_transfer_with_a_contact_point_off_the_wheel_plane(default_params, arm):
+    """ContactState.centre_to_contact given by the user (a co-simulation's own contact point,
+    ahead of or behind the centre): every component of r counts in M_C + r x F."""
+    cs = K.ContactState(vx=15.0, vy=1.0, omega=1.06 * 15.0 / 0.305, gamma=3 * DEG,
+                        yaw_rate=0.0, fz=5000.0, centre_to_contact=arm)
+    tire = Tire(default_params)
+    for _ in range(300):
+        out = tire.step(0.002, cs)
+    assert min(abs(f) for f in out.force) > 300.0
+    expected = np.array(out.moment) + np.cross(np.array(arm), np.array(out.force))
+    np.testing.assert_allclose(out.moment_centre, expected, rtol=1e-12, atol=1e-9)
