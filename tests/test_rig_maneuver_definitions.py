@@ -151,3 +151,29 @@ def test_rig_rolls_at_the_effective_rolling_radius_of_its_load(default_params):
     re = mf.effective_rolling_radius(tire.coeffs, 3000.0, 0.0)
     assert re != pytest.approx(default_params.UNLOADED_RADIUS, rel=1e-4)
     np.testing.assert_allclose(d["omega"] * re, d["vx"], rtol=1e-12)
+
+
+def test_rig_starts_undeflected_and_relaxes_as_the_first_order_lag(runs):
+    """Report eq. 14 (linear relaxation, constant V_x, alpha, Fz): a tyre undeflected at t = 0
+    (the rig's first step has length zero) has tan(alpha') = tan(alpha) (1 - exp(-V_x t /
+    sigma_alpha)); the same for kappa' with sigma_kappa (eq. 11)."""
+    d = runs["constant"]
+    assert d["alpha_t"][0] == 0.0 and d["kappa_t"][0] == 0.0
+    t, vx = d["t"], d["vx"]
+    sa, sk = d["sigma_alpha"], d["sigma_kappa"]
+    assert np.ptp(sa) == 0.0 and np.ptp(sk) == 0.0 and np.ptp(vx) == 0.0
+    np.testing.assert_allclose(np.tan(d["alpha_t"]),
+                               math.tan(5 * DEG) * -np.expm1(-vx * t / sa), rtol=1e-9,
+                               atol=1e-15)
+    np.testing.assert_allclose(d["kappa_t"], 0.05 * -np.expm1(-vx * t / sk), rtol=1e-9,
+                               atol=1e-15)
+
+
+def test_rig_columns_name_their_moments(runs):
+    """README "Frames and signs": My < 0 when rolling forward (rolling resistance); Mx, from
+    the lateral force, takes both signs in the sine maneuver."""
+    for m in ("lateral", "constant"):
+        assert (runs[m]["my"] < 0.0).all(), m
+    # combined: the wheel is locked (kappa = -1, no rolling) only at t = 0
+    assert (runs["combined"]["my"][1:] < 0.0).all()
+    assert runs["lateral"]["mx"].max() > 0.0 > runs["lateral"]["mx"].min()
