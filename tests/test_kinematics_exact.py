@@ -180,6 +180,19 @@ def test_published_wrench_is_the_contact_wrench_moved_to_the_centre(model, yaw_d
     f_hand, m_hand = _hand_wheel_wrench(case, f_c, m_c)
     np.testing.assert_allclose(f_w, f_hand, rtol=1e-12, atol=1e-9)
     np.testing.assert_allclose(m_w, m_hand, rtol=1e-12, atol=1e-9)
+    # the slip array (README topics table): model time [s], kinematic slips, contact-frame
+    # velocities, the load of the contact wrench
+    pytest.importorskip("rclpy", reason="rclpy not installed: run scripts/test.sh")
+    from rclpy.serialization import deserialize_message
+    from std_msgs.msg import Float64MultiArray
+    m = deserialize_message(outs["slip"], Float64MultiArray)
+    s = dict(zip(m.layout.dim[0].label.split(","), m.data))
+    assert s["t"] == pytest.approx(0.010, abs=1e-15)
+    assert (s["vx"], s["vy"]) == pytest.approx((14.0, 0.9), rel=1e-12)
+    assert s["omega"] == pytest.approx(float(case.w @ case.ey), rel=1e-12)
+    assert s["fz"] == f_c[2]
+    assert s["alpha"] == pytest.approx(math.atan(0.9 / 14.0), rel=1e-12)
+    assert s["kappa"] == pytest.approx((s["omega"] * s["re"] - 14.0) / 14.0, rel=1e-9)
 
 
 @pytest.mark.parametrize("yaw_deg,g_deg,spin_deg,road", POSES)
