@@ -1,0 +1,166 @@
+"""Our mcap files against the MCAP format specification (https://mcap.dev/spec): the
+records' framing walked by the spec (opcode u8, length u64 little endian), each record's
+content parsed by the ``mcap`` package, and every index cross-checked against the data it
+indexes:
+
+- a Chunk's message start / end time are its messages' least and greatest log time, its
+  uncompressed size and CRC-32 are those of its records (the package checks the CRC);
+- after each Chunk, one Message Index per channel in it, whose (log time, offset) pairs
+  are exactly its Message records (offsets into the uncompressed chunk);
+- in the summary, one Chunk Index per Chunk: its start offset and length, the offsets of
+  its Message Index records and their total length, compression and sizes;
+- the Statistics' counts and times are the messages'; the Footer points at the summary.
+
+The ROS 2 mcap storage plugin reads with these indexes (mcap's IndexedMessageReader): a
+wrong one loses or misplaces messages although a reader that scans the chunks sees them.
+"""
+import io
+import random
+import struct
+from binascii import crc32
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rosbags", reason="the bags extra (rosbags)")
+mcap_records = pytest.importorskip("mcap.records", reason="the mcap package (requirements-dev)")
+from mcap.stream_reader import StreamReader, breakup_chunk, get_chunk_data_stream  # noqa: E402
+
+from tire_model.ros import bag_storage, cdr  # noqa: E402
+
+TOPICS = [("/a/wrench", "geometry_msgs/msg/WrenchStamped"),
+          ("/b/slip", "std_msgs/msg/Float64MultiArray"),
+          ("/c/state", "nav_msgs/msg/Odometry")]
+MAGIC = b"\x89MCAP0\r\n"
+
+
+def _records(data):
+    """[(file offset, opcode, record bytes including its 9-byte header)] by the spec."""
+    assert data[:8] == MAGIC and data[-8:] == MAGIC
+    out, pos = [], 8
+    while pos < len(data) - 8:
+        op = data[pos]
+        (n,) = struct.unpack_from("<Q", data, pos + 1)
+        out.append((pos, op, data[pos:pos + 9 + n]))
+        pos += 9 + n
+    assert pos == len(data) - 8
+    return out
+
+
+def _parse(rec):
+    """The mcap package's record of these bytes (chunks not broken up)."""
+    return next(iter(StreamReader(io.BytesIO(rec), skip_magic=True, emit_chunks=True).records))
+
+
+def _messages_in(raw):
+    """{offset in the uncompressed chunk: (channel, log time)} of its Message records."""
+    out, q = {}, 0
+    while q < len(raw):
+        op = raw[q]
+        (n,) = struct.unpack_from("<Q", raw, q + 1)
+        if op == 0x05:
+            cid, _, log_time = struct.unpack_from("<HIQ", raw, q + 9)
+            out[q] = (cid, log_time)
+        q += 9 + n
+    assert q == len(raw)
+    return out
+
+
+def _write(path, n, mode, seed):
+    """n messages of TOPICS, log times with ties and out of order, written one by one
+    ('one'), in batches ('batch'), as framed records ('records', the bulk replay's way) or
+    all three in turn ('mixed')."""
+    from tire_model.ros.bag_fast import frame_messages, MESSAGE_HEADER
+    rng = random.Random(seed)
+    msgs = []
+    for _ in range(n):
+        k = rng.randrange(3)
+        t = 10**11 + rng.randrange(n // 2) * 1_000_000
+        v = [rng.uniform(-1e3, 1e3) for _ in range(9)]
+        big = [rng.uniform(-1, 1) for _ in range(rng.randrange(1, 800))]   # chunks fill up
+        raw = (cdr.encode_wrench_stamped(t, "f", v[:3], v[3:6]) if k == 0
+               else cdr.encode_float64_multiarray("t,x", big) if k == 1
+               else cdr.encode_odometry(t, "odom", "w", v[:3], (0, 0, 0, 1), v[3:6], v[6:9]))
+        msgs.append((k, t, raw))
+    ts = bag_storage.typestore()
+    with bag_storage.writer(path, "mcap") as w:
+        conns = [w.add_connection(t, m, typestore=ts) for t, m in TOPICS]
+        for b, i in enumerate(range(0, n, 211)):
+            part = msgs[i:i + 211]
+            how = mode if mode != "mixed" else ("one", "batch", "records")[b % 3]
+            if how == "one":
+                for k, t, raw in part:
+                    w.write(conns[k], t, raw)
+                continue
+            which = np.array([k for k, _, _ in part], dtype=np.int64)
+            times = np.array([t for _, t, _ in part], dtype=np.int64)
+            lengths = np.array([len(r) for _, _, r in part], dtype=np.int64)
+            starts = np.concatenate([[0], np.cumsum(lengths)[:-1]]).astype(np.int64)
+            data = np.frombuffer(b"".join(r for _, _, r in part), dtype=np.uint8)
+            if how == "batch":
+                w.write_batch(conns, which, times, data, starts, lengths)
+            else:
+                ids = np.array([c.id for c in conns], dtype=np.int64)[which]
+                recs = np.empty(int(lengths.sum()) + MESSAGE_HEADER * len(part), np.uint8)
+                offsets = frame_messages(data, starts, lengths, ids, times, recs)
+                w.write_records(conns, which, times, recs, offsets, lengths)
+    return msgs
+
+
+@pytest.mark.parametrize("mode", ["one", "batch", "records", "mixed"])
+def test_mcap_indexes_point_at_what_they_index(tmp_path, monkeypatch, mode):
+    monkeypatch.setattr(bag_storage, "CHUNK_BYTES", 60000)     # our writer: many chunks
+    bag = str(tmp_path / "bag")
+    msgs = _write(bag, 2500, mode, seed=len(mode))
+    import glob
+    data = open(glob.glob(bag + "/*.mcap")[0], "rb").read()
+    recs = _records(data)
+    chunks, indexes_after, summary = [], {}, []
+    data_end = [i for i, (_, op, _) in enumerate(recs) if op == 0x0F]
+    assert len(data_end) == 1
+    for i, (pos, op, rec) in enumerate(recs[:data_end[0]]):
+        if op == 0x06:
+            chunks.append((pos, len(rec), _parse(rec)))
+            indexes_after[pos] = []
+        elif op == 0x07:
+            assert chunks and recs[i - 1][1] in (0x06, 0x07)       # right after its chunk
+            indexes_after[chunks[-1][0]].append((pos, len(rec), _parse(rec)))
+    summary = recs[data_end[0] + 1:]
+    assert len(chunks) >= 2
+    total = {}
+    all_times = []
+    for pos, length, chunk in chunks:
+        stream, size = get_chunk_data_stream(chunk, validate_crc=True)
+        raw = stream.read(size)
+        assert len(raw) == chunk.uncompressed_size and chunk.uncompressed_crc == crc32(raw) != 0
+        assert len(breakup_chunk(chunk, validate_crc=True)) >= 1
+        inside = _messages_in(raw)
+        times = [t for _, t in inside.values()]
+        all_times += times
+        assert (chunk.message_start_time, chunk.message_end_time) == (min(times), max(times))
+        want = {}
+        for off, (cid, t) in inside.items():
+            want.setdefault(cid, []).append((t, off))
+            total[cid] = total.get(cid, 0) + 1
+        index = {mi.channel_id: sorted(mi.records) for _, _, mi in indexes_after[pos]}
+        assert index == {cid: sorted(v) for cid, v in want.items()}
+    assert sum(total.values()) == len(msgs)
+    chunk_index = [_parse(rec) for _, op, rec in summary if op == 0x08]
+    assert len(chunk_index) == len(chunks)
+    for ci, (pos, length, chunk) in zip(chunk_index, chunks):
+        assert (ci.chunk_start_offset, ci.chunk_length) == (pos, length)
+        after = indexes_after[pos]
+        assert ci.message_index_offsets == {mi.channel_id: p for p, _, mi in after}
+        assert ci.message_index_length == sum(n for _, n, _ in after)
+        assert (ci.message_start_time, ci.message_end_time) == (chunk.message_start_time,
+                                                                chunk.message_end_time)
+        assert (ci.compression, ci.compressed_size, ci.uncompressed_size) == (
+            chunk.compression, len(chunk.data), chunk.uncompressed_size)
+    (stats,) = [_parse(rec) for _, op, rec in summary if op == 0x0B]
+    assert stats.message_count == len(msgs) and stats.chunk_count == len(chunks)
+    assert stats.channel_message_counts == total
+    assert (stats.message_start_time, stats.message_end_time) == (min(all_times),
+                                                                  max(all_times))
+    footer = _parse(recs[-1][2])
+    assert recs[-1][1] == 0x02
+    assert footer.summary_start == recs[data_end[0] + 1][0]
