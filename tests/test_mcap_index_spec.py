@@ -66,7 +66,7 @@ def _messages_in(raw):
     return out
 
 
-def _write(path, n, mode, seed):
+def _write(path, n, mode, seed, storage="mcap"):
     """n messages of TOPICS, log times with ties and out of order, written one by one
     ('one'), in batches ('batch'), as framed records ('records', the bulk replay's way) or
     all three in turn ('mixed')."""
@@ -83,7 +83,7 @@ def _write(path, n, mode, seed):
                else cdr.encode_odometry(t, "odom", "w", v[:3], (0, 0, 0, 1), v[3:6], v[6:9]))
         msgs.append((k, t, raw))
     ts = bag_storage.typestore()
-    with bag_storage.writer(path, "mcap") as w:
+    with bag_storage.writer(path, storage) as w:
         conns = [w.add_connection(t, m, typestore=ts) for t, m in TOPICS]
         for b, i in enumerate(range(0, n, 211)):
             part = msgs[i:i + 211]
@@ -147,6 +147,14 @@ def test_mcap_indexes_point_at_what_they_index(tmp_path, monkeypatch, mode):
     assert sum(total.values()) == len(msgs)
     chunk_index = [_parse(rec) for _, op, rec in summary if op == 0x08]
     assert len(chunk_index) == len(chunks)
+    for (_, op, rec), (pos, length, chunk) in zip([r for r in summary if r[1] == 0x08], chunks):
+        # the spec's layout, to the byte: 4 u64, the map's byte length (u32) and its
+        # entries (u16 channel, u64 offset), u64, the compression string, 2 u64
+        (map_len,) = struct.unpack_from("<I", rec, 9 + 32)
+        n_entries = len(_parse(rec).message_index_offsets)
+        (comp_len,) = struct.unpack_from("<I", rec, 9 + 36 + map_len + 8)
+        assert map_len == 10 * n_entries
+        assert len(rec) == 9 + 36 + map_len + 8 + 4 + comp_len + 16
     for ci, (pos, length, chunk) in zip(chunk_index, chunks):
         assert (ci.chunk_start_offset, ci.chunk_length) == (pos, length)
         after = indexes_after[pos]
@@ -164,3 +172,31 @@ def test_mcap_indexes_point_at_what_they_index(tmp_path, monkeypatch, mode):
     footer = _parse(recs[-1][2])
     assert recs[-1][1] == 0x02
     assert footer.summary_start == recs[data_end[0] + 1][0]
+    # metadata.yaml (rosbag2 version 9): counts and times of what the file holds
+    import yaml
+    info = yaml.safe_load(open(bag + "/metadata.yaml"))["rosbag2_bagfile_information"]
+    per_topic = {e["topic_metadata"]["name"]: e["message_count"]
+                 for e in info["topics_with_message_count"]}
+    assert per_topic == {t: sum(1 for k, _, _ in msgs if k == i)
+                         for i, (t, _) in enumerate(TOPICS)}
+    assert info["message_count"] == len(msgs) == info["files"][0]["message_count"]
+    lo, hi = min(t for _, t, _ in msgs), max(t for _, t, _ in msgs)
+    assert info["starting_time"]["nanoseconds_since_epoch"] == lo
+    assert info["duration"]["nanoseconds"] == hi - lo
+
+
+@pytest.mark.parametrize("mode", ["one", "batch", "records", "mixed"])
+def test_sqlite3_rows_are_what_was_written(tmp_path, mode):
+    """The rosbag2 sqlite3 schema read with Python's sqlite3: one row a message, its topic,
+    log time and bytes as written (write, write_batch and framed records alike)."""
+    import glob
+    import sqlite3
+    bag = str(tmp_path / "bag")
+    msgs = _write(bag, 700, mode, seed=7, storage="sqlite3")
+    con = sqlite3.connect(glob.glob(bag + "/*.db3")[0])
+    names = dict(con.execute("SELECT id, name FROM topics").fetchall())
+    rows = con.execute("SELECT topic_id, timestamp, data FROM messages ORDER BY id").fetchall()
+    con.close()
+    topic = [t for t, _ in TOPICS]
+    assert [(names[i], t, bytes(d)) for i, t, d in rows] == [(topic[k], t, raw)
+                                                             for k, t, raw in msgs]
