@@ -53,13 +53,15 @@ def _parse(rec):
 
 
 def _messages_in(raw):
-    """{offset in the uncompressed chunk: (channel, log time)} of its Message records."""
+    """{offset in the uncompressed chunk: (channel, log time)} of its Message records
+    (each with publish time = log time, what rosbags' writer writes, and the sequence 0)."""
     out, q = {}, 0
     while q < len(raw):
         op = raw[q]
         (n,) = struct.unpack_from("<Q", raw, q + 1)
         if op == 0x05:
-            cid, _, log_time = struct.unpack_from("<HIQ", raw, q + 9)
+            cid, seq, log_time, publish_time = struct.unpack_from("<HIQQ", raw, q + 9)
+            assert publish_time == log_time and seq == 0
             out[q] = (cid, log_time)
         q += 9 + n
     assert q == len(raw)
