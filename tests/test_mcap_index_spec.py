@@ -202,3 +202,35 @@ def test_sqlite3_rows_are_what_was_written(tmp_path, mode):
     topic = [t for t, _ in TOPICS]
     assert [(names[i], t, bytes(d)) for i, t, d in rows] == [(topic[k], t, raw)
                                                              for k, t, raw in msgs]
+
+
+@pytest.mark.parametrize("framed", [False, True])
+def test_more_than_255_topics_in_one_batch(tmp_path, framed):
+    """Channel ids are u16 (the spec): 300 topics written by write_batch / write_records,
+    each message read back by the mcap package on its own topic."""
+    from tire_model.ros.bag_fast import frame_messages, MESSAGE_HEADER
+    from mcap.reader import make_reader
+    import glob
+    bag = str(tmp_path / "bag")
+    ts = bag_storage.typestore()
+    n = 300
+    raws = [cdr.encode_float64_multiarray("x", [float(k)]) for k in range(n)]
+    which = np.arange(n, dtype=np.int64)[::-1].copy()
+    times = 10**11 + np.arange(n, dtype=np.int64)
+    lengths = np.array([len(raws[k]) for k in which], dtype=np.int64)
+    starts = np.concatenate([[0], np.cumsum(lengths)[:-1]]).astype(np.int64)
+    data = np.frombuffer(b"".join(raws[k] for k in which), dtype=np.uint8)
+    with bag_storage.writer(bag, "mcap") as w:
+        conns = [w.add_connection(f"/t{k}", "std_msgs/msg/Float64MultiArray", typestore=ts)
+                 for k in range(n)]
+        if framed:
+            ids = np.array([c.id for c in conns], dtype=np.int64)[which]
+            recs = np.empty(int(lengths.sum()) + MESSAGE_HEADER * n, np.uint8)
+            offsets = frame_messages(data, starts, lengths, ids, times, recs)
+            w.write_records(conns, which, times, recs, offsets, lengths)
+        else:
+            w.write_batch(conns, which, times, data, starts, lengths)
+    with open(glob.glob(bag + "/*.mcap")[0], "rb") as fh:
+        got = [(ch.topic, m.log_time, m.data) for _, ch, m in
+               make_reader(fh, validate_crcs=True).iter_messages()]
+    assert sorted(got) == sorted((f"/t{k}", int(t), raws[k]) for k, t in zip(which, times))
