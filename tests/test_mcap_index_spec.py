@@ -15,7 +15,6 @@ The ROS 2 mcap storage plugin reads with these indexes (mcap's IndexedMessageRea
 wrong one loses or misplaces messages although a reader that scans the chunks sees them.
 """
 import io
-import random
 import struct
 from binascii import crc32
 
@@ -28,9 +27,7 @@ from mcap.stream_reader import StreamReader, breakup_chunk, get_chunk_data_strea
 
 from tire_model.ros import bag_storage, cdr  # noqa: E402
 
-TOPICS = [("/a/wrench", "geometry_msgs/msg/WrenchStamped"),
-          ("/b/slip", "std_msgs/msg/Float64MultiArray"),
-          ("/c/state", "nav_msgs/msg/Odometry")]
+from .test_bag_batch import TOPICS, _messages  # noqa: E402
 MAGIC = b"\x89MCAP0\r\n"
 
 
@@ -69,21 +66,11 @@ def _messages_in(raw):
 
 
 def _write(path, n, mode, seed, storage="mcap"):
-    """n messages of TOPICS, log times with ties and out of order, written one by one
-    ('one'), in batches ('batch'), as framed records ('records', the bulk replay's way) or
-    all three in turn ('mixed')."""
+    """n messages of TOPICS (test_bag_batch's: log times with ties and out of order)
+    written one by one ('one'), in batches ('batch'), as framed records ('records', the
+    bulk replay's way) or all three in turn ('mixed')."""
     from tire_model.ros.bag_fast import frame_messages, MESSAGE_HEADER
-    rng = random.Random(seed)
-    msgs = []
-    for _ in range(n):
-        k = rng.randrange(3)
-        t = 10**11 + rng.randrange(n // 2) * 1_000_000
-        v = [rng.uniform(-1e3, 1e3) for _ in range(9)]
-        big = [rng.uniform(-1, 1) for _ in range(rng.randrange(1, 800))]   # chunks fill up
-        raw = (cdr.encode_wrench_stamped(t, "f", v[:3], v[3:6]) if k == 0
-               else cdr.encode_float64_multiarray("t,x", big) if k == 1
-               else cdr.encode_odometry(t, "odom", "w", v[:3], (0, 0, 0, 1), v[3:6], v[6:9]))
-        msgs.append((k, t, raw))
+    msgs = _messages(n, seed)
     ts = bag_storage.typestore()
     with bag_storage.writer(path, storage) as w:
         conns = [w.add_connection(t, m, typestore=ts) for t, m in TOPICS]
@@ -113,7 +100,7 @@ def _write(path, n, mode, seed, storage="mcap"):
 def test_mcap_indexes_point_at_what_they_index(tmp_path, monkeypatch, mode):
     monkeypatch.setattr(bag_storage, "CHUNK_BYTES", 60000)     # our writer: many chunks
     bag = str(tmp_path / "bag")
-    msgs = _write(bag, 2500, mode, seed=len(mode))
+    msgs = _write(bag, 9000, mode, seed=len(mode))
     import glob
     data = open(glob.glob(bag + "/*.mcap")[0], "rb").read()
     recs = _records(data)
