@@ -18,7 +18,8 @@ WRENCH = "/wheels/front_left/wrench"
 SLIP = "/wheels/front_left/slip"
 
 
-def _bag(path, fx, slip_t=(0.0, 0.01, 0.02), frame="front_left", extra=False, logshift=0):
+def _bag(path, fx, slip_t=(0.0, 0.01, 0.02), frame="front_left", extra=False, logshift=0,
+         kappa=0.125):
     """Three wrench messages (force.x of the second = ``fx``) and three slip arrays (model
     times ``slip_t`` after T0, log times shifted by ``logshift``)."""
     ts = bag_storage.typestore()
@@ -31,7 +32,7 @@ def _bag(path, fx, slip_t=(0.0, 0.01, 0.02), frame="front_left", extra=False, lo
             w.write(cw, stamp, cdr.encode_wrench_stamped(stamp, frame, force, (0.5, 0.25, 2.0)))
         for k, t in enumerate(slip_t):
             w.write(cs, T0 + k * 10_000_000 + logshift,
-                    cdr.encode_float64_multiarray("t,kappa", [T0 * 1e-9 + t, 0.125 * k]))
+                    cdr.encode_float64_multiarray("t,kappa", [T0 * 1e-9 + t, kappa * k]))
     return path
 
 
@@ -76,3 +77,15 @@ def test_a_message_in_one_bag_only(tmp_path, ref):
     more = _bag(str(tmp_path / "more"), 1000.0, extra=True)
     assert _rc(ref, more) == 1 and _rc(more, ref) == 1
     assert _rc(ref, more, "--allow-missing") == 0
+
+
+def test_nan_equals_nan_only(tmp_path):
+    """A channel that is NaN in both bags is unchanged; NaN against a number is not. (A bag
+    compared with a copy of itself is no regression: before the fix, NaN in both counted
+    as outside the tolerance, since atol + rtol |NaN| is NaN, while the report said the
+    largest difference was 0. NaN fields reach bags as rejected inputs copied by
+    ``--with-inputs`` or recorded.)"""
+    nan_a = _bag(str(tmp_path / "na"), 1000.0, kappa=float("nan"))
+    nan_b = _bag(str(tmp_path / "nb"), 1000.0, kappa=float("nan"))
+    assert _rc(nan_a, nan_b, "--atol", "0", "--rtol", "0") == 0
+    assert _rc(nan_a, _bag(str(tmp_path / "num"), 1000.0)) == 1

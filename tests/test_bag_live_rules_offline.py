@@ -76,7 +76,8 @@ def test_record_qos_follows_every_publisher(kinds, reliable, latched):
     ("/", "tire_node", "tire_node", True), ("/", "tire_node", "/tire_node", True),
     ("/car", "tire_node", "tire_node", True), ("/car", "tire_node", "/car/tire_node", True),
     ("/car", "tire_node", "/tire_node", False), ("/", "tire_node", "/car/tire_node", False),
-    ("/car", "tire_node2", "tire_node", False), ("/car/", "tire_node", "/car/tire_node", True)])
+    ("/car", "tire_node2", "tire_node", False), ("/car", "my_tire_node", "tire_node", False),
+    ("/car/", "tire_node", "/car/tire_node", True)])
 def test_wait_for_names_a_node_or_its_full_name(ns, name, asked, match):
     info = SimpleNamespace(node_namespace=ns, node_name=name)
     assert bag_live._matches(info, asked) is match

@@ -533,7 +533,7 @@ def compare(a_path: str, b_path: str, topics: list[str] | None = None, atol: flo
                 d.sum_sq += diff * diff
                 if diff > d.max_abs or math.isnan(diff):
                     d.max_abs, d.worst_stamp = diff, stamp
-                if not diff <= atol + rtol * abs(y):
+                if diff and not diff <= atol + rtol * abs(y):   # NaN in both: equal
                     d.violations += 1
     return res
 
