@@ -48,3 +48,11 @@ def test_strict_on_clean_inputs_writes_the_replay(tmp_path, capsys):
     assert bag_cli.main(["replay", path, "--out", out, "--quiet", "--strict"]) == 0
     err = capsys.readouterr().err
     assert "WARNING" not in err and "(0 skipped)" in err and os.path.isdir(out)
+
+
+@pytest.mark.parametrize("rate", ["0", "-1"])
+def test_play_refuses_a_rate_that_is_not_positive(rate, capsys):
+    """An error (exit 2, the usage line), before any ROS graph is touched."""
+    with pytest.raises(SystemExit) as exc:
+        bag_cli.main(["play", "no_such_bag", "--rate", rate])
+    assert exc.value.code == 2 and "--rate must be positive" in capsys.readouterr().err
