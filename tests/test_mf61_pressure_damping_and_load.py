@@ -96,3 +96,31 @@ def test_vertical_load_does_not_depend_on_the_direction_of_spin(grid61, p61):
         assert loads[0] == pytest.approx(r["Fz"], rel=1e-12)
         assert loads[1] == pytest.approx(r["Fz"], rel=1e-12)
     assert np.all(rows["omega"] > 30.0)
+
+
+def test_stepping_settles_at_mfevals_load_and_forces_together(grid61, p61):
+    """The MF 6.1 load takes the forces of the step before (Q_FCX Fx, Q_FCY Fy; README
+    "Model"), the forces take the load: stepped at MFeval's loaded radius, spin and slip from
+    no force, the steady tyre settles at the fixed point MFeval solved, its Fz, Fx and Fy
+    together (the Fx and Fy terms differ: Q_FCX -0.02, Q_FCY 0.26)."""
+    rows = grid61[(grid61["in_alpha_deg"] == 6) & (grid61["in_gamma_deg"] == 0)
+                  & (np.isclose(grid61["in_kappa"], -0.3) | np.isclose(grid61["in_kappa"], 0.2))]
+    assert len(rows) == 10
+    for r in rows:
+        tire = Tire(p61, model="steady")
+        re = r["Re"]
+        for _ in range(40):
+            # the spin that gives the row's kappa with our own rolling radius (MFeval's omega
+            # is its estimate from its Re, ~1e-5 off ours, which would move kappa by as much)
+            cs = ContactState(vx=r["Vx"], vy=r["Vx"] * math.tan(r["alpha"]),
+                              omega=r["Vx"] * (1.0 + r["kappa"]) / re, gamma=0.0, yaw_rate=0.0,
+                              fz=None, penetration=p61.UNLOADED_RADIUS - r["Rl"])
+            out = tire.step(0.001, cs)
+            re = out.re
+        assert out.kappa == pytest.approx(r["kappa"], rel=1e-9)
+        # the spin then differs from MFeval's by ~1e-5 (Q_V2 |omega|, Q_V1 omega^2, R_e):
+        # measured 6e-6 at most in Fz, Fx, Fy; a force in the other's place moves Fz by
+        # several per cent
+        assert out.fz == pytest.approx(r["Fz"], rel=1e-5)
+        assert out.fx == pytest.approx(r["Fx"], rel=1e-5)
+        assert out.fy == pytest.approx(r["Fy"], rel=1e-5)
