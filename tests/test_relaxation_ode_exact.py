@@ -103,3 +103,50 @@ def test_the_substep_length_does_not_change_a_ramp(default_params):
     for k, (t, out) in enumerate(coarse):
         assert fine[10 * k][0] == pytest.approx(t, abs=1e-15)
         assert out.alpha_t == pytest.approx(fine[10 * k][1].alpha_t, rel=1e-10, abs=1e-16)
+
+
+@pytest.mark.parametrize("vx", [V, -V])
+def test_a_yaw_rate_ramp_gives_the_exact_spin_deflection(default_params, vx):
+    """Eq. 17-18, 22: the spin deflection's input is |V_x| phi = -sgn(V_x) (yaw rate - ...),
+    so a yaw-rate ramp r = q t (no camber) gives phi' = -sgn(V_x) q (t / b - (1 - e^(-b t)) /
+    b^2) / sigma_alpha, b = |V_x| / sigma_alpha (reported without turn slip)."""
+    tire = Tire(default_params)
+    q, h = 0.8, 0.005
+    for k in range(41):
+        t = k * h
+        out = tire.step(0.0 if k == 0 else h, ContactState(
+            vx=vx, vy=0.0, omega=vx / 0.3, gamma=0.0, yaw_rate=q * t, fz=4000.0))
+        b = abs(vx) / out.sigma_alpha
+        v = -math.copysign(1.0, vx) * q * (t / b + math.expm1(-b * t) / (b * b))
+        assert out.phi_t == pytest.approx(v / out.sigma_alpha, rel=1e-9, abs=1e-15)
+    assert abs(out.phi_t) > 1e-3
+
+
+def test_a_saved_state_restored_mid_ramp_continues_the_exact_solution(default_params):
+    """TireState: "copy it to save and restore": restored mid-ramp, the tyre goes on as if
+    never interrupted, the input history (first-order hold) included; pure lateral slip, so
+    the longitudinal deflection u stays exactly 0 throughout."""
+    tire = Tire(default_params)
+    first = _ramp(tire, 20, 0.005, 0.5, True)
+    saved = tire.get_state()
+    assert saved.u == 0.0 and saved.a_prev is not None
+    q, h = 0.5, 0.005
+
+    def cont():
+        outs = []
+        for k in range(21, 41):
+            cs = ContactState(vx=V, vy=q * k * h, omega=V / first[0][1].re, gamma=0.0,
+                              yaw_rate=0.0, fz=4000.0)
+            outs.append(tire.step(h, cs))
+        assert tire.state.u == 0.0
+        return outs
+
+    once = cont()
+    tire.set_state(saved)
+    again = cont()
+    assert [o.alpha_t for o in again] == [o.alpha_t for o in once]
+    t, out = 40 * h, once[-1]
+    b = V / out.sigma_alpha
+    v = q * (t / b + math.expm1(-b * t) / (b * b))
+    assert math.tan(again[-1].alpha_t) == pytest.approx(v / out.sigma_alpha, rel=1e-9)
+    assert first[-1][1].alpha_t < again[0].alpha_t
