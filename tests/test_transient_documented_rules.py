@@ -98,3 +98,13 @@ def test_a_tyre_with_no_load_carries_no_force(request, which, pen, rate):
     out = tire.step(0.001, cs)
     assert out.fz == 0.0 and out.fx == 0.0 and out.fy == 0.0 and out.mz == 0.0
     assert out.flags & AIRBORNE
+
+
+def test_no_damping_acts_on_a_wheel_off_the_road(default_params):
+    """README flags: 128 "the low-speed damping of report eq. 23-24 acted", 64 airborne "no
+    forces": at standstill in the air nothing is damped (there is no contact to damp)."""
+    tire = Tire(default_params)
+    for fz in (0.0, -10.0):
+        out = tire.step(0.001, _standstill(omega=3.0, vy=0.2, fz=fz))
+        assert out.flags & AIRBORNE and not out.flags & LOW_SPEED_DAMPING
+        assert out.kappa_t == 0.0 and out.alpha_t == 0.0 and out.fx == 0.0
