@@ -206,6 +206,7 @@ def test_wheel_frame_wrench_of_a_general_pose(default_params, yaw_deg, g_deg, sp
     grid.add_sample("w", s)
     grid.advance_to(0)
     out = grid.wheels["w"].output
+    assert out.fz == 4000.0            # the prescribed load, not the one from the deflection
     np.testing.assert_allclose(np.array(out.rotation), case.rc, atol=1e-15)
     assert abs(out.fy) > 10.0 and abs(out.fx) > 10.0
     f_w, m_w = wheel_frame_wrench(out, grid.wheels["w"].sample)

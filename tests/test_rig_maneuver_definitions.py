@@ -128,6 +128,7 @@ def test_braking_maneuver_is_kappa_minus_tenth_to_a_stop(runs):
     np.testing.assert_allclose(d["kappa"][rolling], -0.1, rtol=1e-10)
     np.testing.assert_allclose(d["vx"][rolling],
                                (16.6 - 6.0 * d["t"][rolling]) * math.cos(2 * DEG), rtol=1e-12)
+    np.testing.assert_allclose(d["alpha"][rolling], 2 * DEG, rtol=1e-12)
     stopped = d["t"] > t_stop + 1e-9
     assert stopped.sum() > 150
     np.testing.assert_allclose(d["vx"][stopped], 0.0, atol=0.0)
@@ -141,6 +142,7 @@ def test_reversing_maneuver_keeps_alpha_positive_both_ways(runs):
     np.testing.assert_allclose(d["vx"], (2.0 - d["t"]) * math.cos(2 * DEG), atol=1e-12)
     moving = np.abs(d["vx"]) > 0.05
     np.testing.assert_allclose(d["alpha"][moving], 2 * DEG, rtol=1e-12)
+    np.testing.assert_allclose(d["kappa"][moving], 0.0, atol=1e-12)     # free rolling
 
 
 def test_rig_rolls_at_the_effective_rolling_radius_of_its_load(default_params):
@@ -177,3 +179,11 @@ def test_rig_columns_name_their_moments(runs):
     # combined: the wheel is locked (kappa = -1, no rolling) only at t = 0
     assert (runs["combined"]["my"][1:] < 0.0).all()
     assert runs["lateral"]["mx"].max() > 0.0 > runs["lateral"]["mx"].min()
+
+
+def test_run_refuses_an_unknown_maneuver_and_a_bad_step(default_params):
+    with pytest.raises(ValueError, match="unknown maneuver 'slalom'"):
+        maneuvers.run("slalom", default_params)
+    for dt in (0.0, -0.01, float("nan")):
+        with pytest.raises(ValueError, match="--dt must be positive"):
+            maneuvers.run("constant", default_params, dt=dt)
