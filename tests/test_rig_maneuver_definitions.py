@@ -187,3 +187,13 @@ def test_run_refuses_an_unknown_maneuver_and_a_bad_step(default_params):
     for dt in (0.0, -0.01, float("nan")):
         with pytest.raises(ValueError, match="--dt must be positive"):
             maneuvers.run("constant", default_params, dt=dt)
+
+
+@pytest.mark.parametrize("vx", [2e-4, -5e-5])
+def test_kinematic_slips_hold_at_a_crawl(vx):
+    """Eq. 1-2 are defined for every V_x != 0: at a fraction of a millimetre per second the
+    slips are still -V_sx / |V_x| and atan(V_y / |V_x|) (only V_x = 0 is undefined)."""
+    k, a = K.kinematic_slips(vx, 0.3 * abs(vx), 0.1 * abs(vx))
+    assert k == pytest.approx(-0.1, rel=1e-12)
+    assert a == pytest.approx(math.atan(0.3), rel=1e-12)
+    assert K.kinematic_slips(0.0, 0.1, 0.1) == (0.0, 0.0)
