@@ -250,3 +250,19 @@ def test_moment_transfer_with_a_contact_point_off_the_wheel_plane(default_params
     assert min(abs(f) for f in out.force) > 300.0
     expected = np.array(out.moment) + np.cross(np.array(arm), np.array(out.force))
     np.testing.assert_allclose(out.moment_centre, expected, rtol=1e-12, atol=1e-9)
+
+
+def test_slip_values_are_the_named_fields(default_params):
+    """tire_grid.slip_values: the SLIP_FIELDS of an output, each the output's value of that
+    name, t the model time in seconds (README topics table, ``slip``)."""
+    from tire_model.tire_grid import SLIP_FIELDS, slip_values
+    cs = K.contact_from_slips(12.0, 0.07, 4 * DEG, 2 * DEG, 4200.0, 0.3)
+    tire = Tire(default_params)
+    for _ in range(20):
+        out = tire.step(0.001, cs)
+    got = dict(zip(SLIP_FIELDS, slip_values(out, 1_500_000_000), strict=True))
+    assert got.pop("t") == 1.5
+    assert got.pop("flags") == float(out.flags)
+    assert len(set(got.values())) == len(got)       # all distinct: a swap would show
+    for name, value in got.items():
+        assert value == getattr(out, name), name
