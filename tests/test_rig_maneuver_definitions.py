@@ -197,3 +197,22 @@ def test_kinematic_slips_hold_at_a_crawl(vx):
     assert k == pytest.approx(-0.1, rel=1e-12)
     assert a == pytest.approx(math.atan(0.3), rel=1e-12)
     assert K.kinematic_slips(0.0, 0.1, 0.1) == (0.0, 0.0)
+
+
+def test_frequency_columns_are_the_cornering_stiffness_and_the_relaxation_length(
+        default_params):
+    """`tire-rig frequency` columns: c_alpha is the cornering stiffness dFy / dtan(alpha) at
+    zero slip (here by a central difference of the steady Magic Formula, which the sweep does
+    not use), and sigma_alpha is the length whose lag tau = sigma / V_x the measured phase
+    shows (-atan(w tau), report eq. 14)."""
+    d = maneuvers.frequency_response(default_params, speeds=(20.0,), loads=(5000.0,),
+                                     freqs=(4.0,))
+    c = Tire(default_params).coeffs
+    h = 1e-4
+    fy = [mf.evaluate(c, 5000.0, 0.0, a, 0.0, 20.0).fy for a in (math.atan(h), -math.atan(h))]
+    k_alpha = (fy[1] - fy[0]) / (2 * h)
+    assert k_alpha > 1e4
+    assert d["c_alpha"][0] == pytest.approx(k_alpha, rel=2e-3)
+    wt = 2 * math.pi * 4.0 * d["sigma_alpha"][0] / 20.0
+    assert d["phase_deg"][0] == pytest.approx(-math.degrees(math.atan(wt)), abs=0.1)
+    assert 0.05 < d["sigma_alpha"][0] < 2.0
