@@ -124,3 +124,19 @@ def test_stepping_settles_at_mfevals_load_and_forces_together(grid61, p61):
         assert out.fz == pytest.approx(r["Fz"], rel=1e-5)
         assert out.fx == pytest.approx(r["Fx"], rel=1e-5)
         assert out.fy == pytest.approx(r["Fy"], rel=1e-5)
+
+
+@pytest.mark.parametrize("pressure", [200000.0, 330000.0, 400000.0])
+def test_rolling_radius_at_pressure_is_mfevals(grid61_pressure, p61, pressure):
+    """The effective rolling radius R_e (the slip velocity V_sx = V_x - omega R_e, report
+    eq. 6-7) at the tyre's pressure: the vertical stiffness grows with PFZ1 dpi, so R_e does;
+    MFeval's Re column at the given P, Fz and omega."""
+    rows = grid61_pressure[(grid61_pressure["in_P_Pa"] == pressure)
+                           & (grid61_pressure["in_alpha_deg"] == 0)][::5]
+    tire = Tire(p61, model="steady", pressure=pressure)
+    for r in rows:
+        out = tire.step(0.001, ContactState(vx=r["Vx"], vy=0.0, omega=r["omega"],
+                                            gamma=r["gamma"], yaw_rate=0.0, fz=r["Fz"]))
+        assert out.re == pytest.approx(r["Re"], rel=1e-12)
+        assert out.kappa == pytest.approx(-(r["Vx"] - r["omega"] * r["Re"]) / r["Vx"],
+                                          rel=1e-9, abs=1e-12)
