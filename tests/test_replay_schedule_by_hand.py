@@ -305,3 +305,22 @@ def test_a_wheel_with_one_input_holds_it_on_every_tick(tmp_path, batch):
     v = dict(zip(SLIP_FIELDS, right[0][1].data))
     want = math.tan(ALPHA) * (1 - math.exp(-abs(v["vx"]) * 4e-3 / v["sigma_alpha"]))
     assert math.tan(v["alpha_t"]) == pytest.approx(want, rel=0.03)
+
+
+@pytest.mark.parametrize("batch", PATHS)
+def test_a_big_endian_wheel_state_is_the_same_state(tmp_path, batch):
+    """CDR carries its byte order in the encapsulation header (0x0000 big endian): the same
+    wheel states serialized big endian (by rosbags) give the same outputs."""
+    ts = bag_storage.typestore()
+    little = _inputs()[1:]                           # the accepted states only
+    big = []
+    for wheel, stamp, raw in little:
+        msg = ts.deserialize_cdr(raw, "nav_msgs/msg/Odometry")
+        be = bytes(ts.serialize_cdr(msg, "nav_msgs/msg/Odometry", little_endian=False))
+        assert be[:2] == b"\x00\x00" and len(be) == len(raw)
+        big.append((wheel, stamp, be))
+    res_le, le = _replay(tmp_path, little, _cfg(), batch, name="le")
+    res_be, be = _replay(tmp_path, big, _cfg(), batch, name="be")
+    assert res_be["rejected"] == 0 and res_be["outputs"] == res_le["outputs"] > 0
+    assert {t: [(s, _encoded(m)) for s, m in v] for t, v in be.items()} == \
+        {t: [(s, _encoded(m)) for s, m in v] for t, v in le.items()}
