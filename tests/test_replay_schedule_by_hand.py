@@ -324,3 +324,33 @@ def test_a_big_endian_wheel_state_is_the_same_state(tmp_path, batch):
     assert res_be["rejected"] == 0 and res_be["outputs"] == res_le["outputs"] > 0
     assert {t: [(s, _encoded(m)) for s, m in v] for t, v in be.items()} == \
         {t: [(s, _encoded(m)) for s, m in v] for t, v in le.items()}
+
+
+@pytest.mark.parametrize("batch", PATHS)
+def test_outputs_in_the_namespace_of_their_states_and_inputs_copied(tmp_path, batch):
+    """States on /car1/wheels/front_left/state and /wheels/front_right/state: each wheel's
+    outputs go to wheels/<w>/<kind> in its states' namespace; ``--with-inputs`` copies
+    every input message, bytes and log times, the rejected one too."""
+    states = _inputs()
+    ts = bag_storage.typestore()
+    bag_in, bag_out = str(tmp_path / "in"), str(tmp_path / "out")
+    topic_of = {"front_left": "/car1/wheels/front_left/state",
+                "front_right": "/wheels/front_right/state"}
+    with bag_storage.writer(bag_in, "mcap") as wr:
+        conns = {w: wr.add_connection(t, "nav_msgs/msg/Odometry", typestore=ts)
+                 for w, t in topic_of.items()}
+        for wheel, stamp, raw in states:
+            wr.write(conns[wheel], stamp + 17, raw)             # log time != stamp
+    bag_files.replay(bag_in, _cfg(), bag_out, with_inputs=True, progress=False, batch=batch)
+    got = _read(bag_out)
+    want_topics = {f"/car1/wheels/front_left/{k}" for k in ("wrench", "contact_wrench", "slip")}
+    want_topics |= {f"/wheels/front_right/{k}" for k in ("wrench", "contact_wrench", "slip")}
+    assert set(got) == want_topics | set(topic_of.values())
+    assert len(got["/car1/wheels/front_left/slip"]) == len(EXPECTED["front_left"])
+    assert len(got["/wheels/front_right/wrench"]) == len(EXPECTED["front_right"])
+    from rosbags.highlevel import AnyReader
+    from pathlib import Path
+    with AnyReader([Path(bag_out)], default_typestore=ts) as r:
+        copied = sorted((c.topic, t, bytes(raw)) for c, t, raw in r.messages()
+                        if c.topic in topic_of.values())
+    assert copied == sorted((topic_of[w], s + 17, raw) for w, s, raw in states)
