@@ -206,6 +206,7 @@ def test_outputs_up_to_t_do_not_depend_on_inputs_stamped_after_t(tmp_path, rate_
     # model time after a tick: the tick floored to the substep grid k * substep_s
     ticks = [t - t % MS for t in range(-(-first // period) * period, int(base[-1][1]) + 1,
                                          period)]
+    assert res["ticks"] == len(ticks)          # ticks: multiples of the period from the first stamp
     for topic in outs["a"]:
         a, b = outs["a"][topic], outs["b"][topic]
         assert [t for t, _ in a] == [t for t, _ in b]
