@@ -58,6 +58,12 @@ def test_spin_limit_1000_in_any_direction(direction):
         assert _kind(ang=ang) == kind, (direction, spin)
 
 
+def test_exactly_at_a_limit_is_not_above_it():
+    assert _kind(pos=(1e7, -1e7, 0.30)) is None
+    assert _kind(lin=(150.0, 0.0, 0.0)) is None and _kind(lin=(0.0, 0.0, -150.0)) is None
+    assert _kind(ang=(0.0, 1000.0, 0.0)) is None and _kind(ang=(-1000.0, 0.0, 0.0)) is None
+
+
 def test_a_spin_above_the_speed_limit_but_below_its_own_is_accepted():
     assert _kind(ang=(0.0, 400.0, 0.0)) is None          # 400 rad/s > 150, < 1000
 

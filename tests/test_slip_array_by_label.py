@@ -120,3 +120,23 @@ def test_relaxation_lengths_from_the_file_at_this_load(run):
     # eq. 27 (gamma = 0): sigma_alpha = PTY1 sin(2 atan(Fz / (PTY2 Fz0'))) R0
     assert s["sigma_alpha"] == pytest.approx(1.9 * math.sin(2 * math.atan(FZ / (1.8 * fz0))) * r0,
                                              rel=1e-3)
+
+
+def test_gamma_t_settles_on_the_inclination_of_a_leaning_wheel():
+    """A wheel leaning 4 deg about its heading: gamma (sin gamma = spin axis . up, README
+    "Frames and signs") is 4 deg, and the transient camber gamma_t settles on it; phi_t, the
+    spin slip, is another quantity (1/m) and is not it."""
+    cfg = NodeConfig.from_values({"wheels": ("front_left",)})
+    path = MessagePath(cfg, node_config.load_tires(cfg))
+    g = math.radians(4.0)
+    q = (math.sin(g / 2), 0.0, 0.0, math.cos(g / 2))
+    for k in range(0, 1001, 10):
+        t = T0 + k * MS
+        raw = cdr.encode_odometry(t, "odom", "front_left", (0.0, 0.0, 0.30 * math.cos(g)), q,
+                                  (VX, VY, 0.0), (0.0, OMEGA, 0.0))
+        path.on_state("front_left", raw, t)
+        path.advance_to(t)
+        seq = _slips(path)
+    s = seq[-1]
+    assert s["gamma_t"] == pytest.approx(g, rel=1e-6)
+    assert abs(s["phi_t"] - g) > 0.01
