@@ -131,3 +131,35 @@ def test_the_load_limit_is_ten_fnomin_of_the_wheels_own_file():
     assert not path.set_load("rear_left", 360_000.0)
     assert not path.set_load("front_left", 41_000.0)          # above 40 kN
     assert path.set_load("front_left", 39_000.0)
+
+
+def test_a_late_input_is_a_warning_on_diagnostics():
+    """README "Timing": an input that arrives after its substep ran "is used from the next
+    substep on and counted as a late input on /diagnostics" (a WARN: the node and a replay
+    of the same inputs differ there)."""
+    path = make()
+    for k in range(3):
+        t = T0 + k * 10 * MS
+        path.on_state("front_left", state(t), t)
+        path.advance_to(t)
+    assert path.status("front_left", T0 + 20 * MS)[0] == 0
+    path.on_state("front_left", state(T0 + 15 * MS), T0 + 20 * MS)     # its time has run
+    level, message, values = path.status("front_left", T0 + 20 * MS)
+    assert level == 1 and values["late_inputs"] == 1
+    assert "1 inputs arrived after their time had been stepped" in message
+
+
+def test_an_airborne_wheel_is_named_on_diagnostics():
+    """README flags: airborne (64), "the wheel does not touch the road: Fz = 0, no forces";
+    /diagnostics names it (a WARN). The wheel centre 0.5 m above the road, above the
+    unloaded radius (0.3165 m)."""
+    path = make()
+    for k in range(3):
+        t = T0 + k * 10 * MS
+        raw = cdr.encode_odometry(t, "odom", "front_left", (0.0, 0.0, 0.5), (0.0, 0.0, 0.0, 1.0),
+                                  (10.0, 0.0, 0.0), (0.0, 30.0, 0.0))
+        path.on_state("front_left", raw, t)
+        path.advance_to(t)
+    level, message, values = path.status("front_left", T0 + 20 * MS)
+    assert "airborne" in values["flags"] and float(values["fz"]) == 0.0
+    assert level == 1 and "airborne" in message.split("; ")
