@@ -62,3 +62,31 @@ def test_pressure_zero_is_the_files_inflpres():
         forces[p] = _first_contact_force(path, (15.0, -1.0, 0.0), (0.0, 15.5 / 0.31, 0.0))
     assert forces[0.0] == forces[None]
     assert forces[1.3] != forces[0.0]
+
+
+@pytest.mark.parametrize("name, value", [("substep_s", 0.002), ("max_catchup_s", 2.0),
+                                         ("mode", "lockstep"), ("load_source", "topic")])
+def test_a_parameter_not_set_at_run_time_is_refused_naming_it(name, value):
+    """README "Parameters": the 'set at run time: no' ones fail set_parameters with a reason."""
+    cfg = NodeConfig.from_values({"wheels": ("front_left",)})
+    with pytest.raises(node_config.ConfigError, match=f"'{name}' cannot be changed at run time"):
+        cfg.replace(**{name: value})
+
+
+@pytest.mark.parametrize("key", ["/**", "tire_node", "/tire_node"])
+def test_a_parameter_file_keyed_by_the_node_name_applies(tmp_path, key):
+    """A ROS 2 parameter file applies the entries of the node's name (with or without the
+    leading slash) and of the wildcard /**."""
+    f = tmp_path / "p.yaml"
+    f.write_text(f'"{key}":\n  ros__parameters:\n    rate_hz: 250.0\n'
+                 '    wheels: [fl]\n    fl:\n      side: right\n')
+    cfg = node_config.from_yaml(str(f))
+    assert cfg.rate_hz == 250.0 and cfg.wheels[0].side == "right"
+
+
+@pytest.mark.parametrize("value", ["true", 1, 0.0, None])
+def test_a_boolean_parameter_takes_only_true_or_false(value):
+    """README: "Invalid values are refused with a message naming the parameter"."""
+    with pytest.raises(node_config.ConfigError, match="'step_on_input' must be true or false"):
+        NodeConfig.from_values({"wheels": ("fl",), "step_on_input": value})
+    assert NodeConfig.from_values({"wheels": ("fl",), "step_on_input": True}).step_on_input
