@@ -45,6 +45,7 @@ def test_each_range_limit_counts_and_is_named(fz, vx, kappa, name):
     assert values["limited_outputs"] >= 1, message
     assert f"input outside the .tir validity ranges ({name})" in message and level >= 1
     assert name in values["flags"]
+    assert "airborne" not in message.split("; ")      # a light load is still on the road
 
 
 def test_low_speed_is_not_a_range_limit():

@@ -163,3 +163,15 @@ def test_an_airborne_wheel_is_named_on_diagnostics():
     level, message, values = path.status("front_left", T0 + 20 * MS)
     assert "airborne" in values["flags"] and float(values["fz"]) == 0.0
     assert level == 1 and "airborne" in message.split("; ")
+
+
+def test_with_load_source_topic_a_state_before_any_load_is_rejected():
+    """README "Input limits": no_load, "load_source: topic and no valid load received yet"."""
+    path = make(load_source="topic")
+    assert path.on_state("front_left", state(T0), T0) is None
+    assert path.stats["front_left"].rejected == {"no_load": 1}
+    assert not path.set_load("front_left", -5.0)                # not a valid load
+    assert path.on_state("front_left", state(T0 + MS), T0) is None
+    assert path.set_load("front_left", 3000.0)
+    assert path.on_state("front_left", state(T0 + 2 * MS), T0) is not None
+    assert path.stats["front_left"].rejected == {"no_load": 2, "load": 1}
