@@ -90,3 +90,14 @@ def test_a_boolean_parameter_takes_only_true_or_false(value):
     with pytest.raises(node_config.ConfigError, match="'step_on_input' must be true or false"):
         NodeConfig.from_values({"wheels": ("fl",), "step_on_input": value})
     assert NodeConfig.from_values({"wheels": ("fl",), "step_on_input": True}).step_on_input
+
+
+@pytest.mark.parametrize("rate, ok", [(1.0, True), (5000.0, True), (10000.0, True),
+                                      (0.5, False), (10001.0, False)])
+def test_rate_hz_is_1_to_10000(rate, ok):
+    """README parameter table: rate_hz "timer rate [Hz], 1 to 10000"."""
+    if ok:
+        assert NodeConfig.from_values({"wheels": ("fl",), "rate_hz": rate}).rate_hz == rate
+    else:
+        with pytest.raises(node_config.ConfigError, match="'rate_hz'"):
+            NodeConfig.from_values({"wheels": ("fl",), "rate_hz": rate})

@@ -71,3 +71,14 @@ def test_the_wheel_centre_wrench_is_the_contact_wrench_moved_to_the_centre():
     transfer = (ry * fz - rz * fy, rz * fx - rx * fz, rx * fy - ry * fx)
     assert mw == pytest.approx(tuple(m + d for m, d in zip(mc, transfer)), rel=1e-9, abs=1e-9)
     assert abs(transfer[0]) > 100.0 and abs(transfer[1]) > 100.0   # a test that can fail
+
+
+def test_a_stamp_before_the_epoch_decodes_signed():
+    """builtin_interfaces/Time: sec is an int32 (a stamp before 1970 is negative)."""
+    from nav_msgs.msg import Odometry
+    from rclpy.serialization import serialize_message
+    m = Odometry()
+    m.header.stamp.sec, m.header.stamp.nanosec = -2, 5
+    m.header.frame_id, m.child_frame_id = "odom", "front_left"
+    assert cdr.decode_odometry(serialize_message(m))[0] == -2 * 10**9 + 5
+    assert cdr.OdometryLayout("odom", "front_left").read(serialize_message(m))[0] == -2 * 10**9 + 5
