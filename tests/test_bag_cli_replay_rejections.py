@@ -56,3 +56,19 @@ def test_play_refuses_a_rate_that_is_not_positive(rate, capsys):
     with pytest.raises(SystemExit) as exc:
         bag_cli.main(["play", "no_such_bag", "--rate", rate])
     assert exc.value.code == 2 and "--rate must be positive" in capsys.readouterr().err
+
+
+def test_info_says_what_the_bag_holds(bag_in, capsys):
+    """``tire-bag info`` (README: files, size, storage, distro, duration, start, end, message
+    count, per topic type, count and format) of the bag written above: 13 states of
+    front_left and 6 of front_right, log times 100.000 to 100.060 s."""
+    assert bag_cli.main(["info", bag_in]) == 0
+    out = capsys.readouterr().out
+    assert "Storage id:        mcap" in out and "ROS Distro:        jazzy" in out
+    assert "Duration:          0.060000000s" in out and "Messages:          19" in out
+    assert "Jan 01 1970 00:01:40.000000000 (100.000000000)" in out
+    assert "Jan 01 1970 00:01:40.060000000 (100.060000000)" in out
+    counts = {line.split("Topic: ")[1].split()[0]: line.split("Count: ")[1].split()[0]
+              for line in out.splitlines() if "Topic: " in line}
+    assert counts == {"/wheels/front_left/state": "13", "/wheels/front_right/state": "6"}
+    assert out.count("Serialization Format: cdr") == 2
