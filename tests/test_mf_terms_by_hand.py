@@ -384,3 +384,26 @@ def test_entry_points_default_to_the_operating_pressure(fz):
     assert mf.effective_rolling_radius(c, fz, omega) == pytest.approx(r.re, rel=1e-14)
     assert mf.effective_rolling_radius_array(c, [fz, fz], omega)[1] == pytest.approx(r.re,
                                                                                       rel=1e-14)
+
+
+@pytest.mark.parametrize("phit", [0.4, -0.9])
+@pytest.mark.parametrize("gamma", [0.0, math.radians(3.0)])
+@pytest.mark.parametrize("vx", [V, -V])
+@pytest.mark.parametrize("spin", ["phit", "phi"])
+def test_mirrored_tyre_in_turn_slip_is_the_reflection(tmp_path, phit, gamma, vx, spin):
+    """The mirrored tyre (side -1) is the fitted one seen in a mirror y -> -y: its slip
+    angle, camber and yaw rate (so phi_t, or the spin phi when given) are reflected, and so
+    are Fy, Mx, Mz; Fx, My are the same."""
+    p, _ = _turn_slip_file(tmp_path, TS_CHANGED)
+    fitted, mirrored = Coefficients(p, use_mode=5), Coefficients(p, side=-1, use_mode=5)
+    omega, a, k = math.copysign(50.0, vx), math.radians(4.0), 0.04
+
+    def ev(c, alpha, g, x):
+        return mf.evaluate(c, 5000.0, k, alpha, g, vx, omega=omega, **{spin: x})
+
+    m = ev(mirrored, a, gamma, phit)
+    f = ev(fitted, -a, -gamma, -phit)
+    n = ev(fitted, -a, -gamma, phit)
+    assert abs(f.mz - n.mz) > 1.0                # the spin's sign matters here
+    assert (m.fx, m.my) == pytest.approx((f.fx, f.my), rel=1e-13)
+    assert (m.fy, m.mx, m.mz) == pytest.approx((-f.fy, -f.mx, -f.mz), rel=1e-13)
