@@ -116,10 +116,11 @@ def test_mf61_overturning_moment_terms(fz, kappa, alpha, gamma, side, key, value
 
 
 # ---- turn slip (USE_MODE 5) -------------------------------------------------------------
-# A copy of the MF 6.1 file with the load terms of the turn-slip factors non-zero (the file
-# has PECP2 = PHYP3 = 0) and friction-independent residual torque switched off where a test
+# A copy of the MF 6.1 file with the load terms of the turn-slip factors non-zero and the
+# camber / parking scaling factors off 1 (the file has PECP2 = PHYP3 = 0, LKYC = LKZC = LMP
+# = 1), and friction-independent residual torque switched off where a test
 # needs Mzr = D_r (QBZ9 = QBZ10 = 0 gives B_r = 0, cos(atan 0) = 1).
-TS_CHANGED = dict(PECP2=0.4, PHYP3=-0.05, LKYC=1.1, LKZC=0.9, LMP=0.8)   # 1, 1, 1 in the file
+TS_CHANGED = dict(PECP2=0.4, PHYP3=-0.05, LKYC=1.1, LKZC=0.9, LMP=0.8)
 
 
 def _turn_slip_file(tmp_path, changes):
