@@ -231,3 +231,43 @@ def test_missing_combined_slip_coefficients_reduce_to_uncombined_with_a_warning(
         a = mf.evaluate(comb, 4000.0, kappa, alpha, 0.02, 16.6)
         b = mf.evaluate(unc, 4000.0, kappa, alpha, 0.02, 16.6)
         assert (a.fx, a.fy) == (b.fx, b.fy)
+
+
+@pytest.mark.parametrize("code,forces,fx,fy,combined,transient,nonlinear,turn,mirrored,contact", [
+    (0, 0, False, False, False, False, False, False, False, 0),
+    (1, 1, True, False, False, False, False, False, False, 0),
+    (2, 2, False, True, False, False, False, False, False, 0),
+    (3, 3, True, True, False, False, False, False, False, 0),
+    (4, 4, True, True, True, False, False, False, False, 0),
+    (5, 5, True, True, True, False, False, True, False, 0),
+    (13, 3, True, True, False, True, False, False, False, 0),
+    (24, 4, True, True, True, True, True, False, False, 0),
+    (35, 5, True, True, True, True, True, True, False, 0),
+    (-14, 4, True, True, True, True, False, False, True, 0),
+    (524, 4, True, True, True, True, True, False, False, 5),
+])
+def test_use_mode_digits(code, forces, fx, fy, combined, transient, nonlinear, turn, mirrored,
+                         contact):
+    """UseMode's docstring (PAC2002 / MF-Tyre): units 0 Fz only, 1 Fx/My, 2 Fy/Mx/Mz, 3 all
+    uncombined, 4 combined, 5 combined + turn slip; tens +10 relaxation, +20 non-linear, +30
+    rigid ring (run as +20); hundreds the road contact 1..5; negative mirrored."""
+    m = tire_properties.UseMode.decode(code)
+    assert (m.forces, m.fx, m.fy, m.combined, m.transient, m.nonlinear, m.turn_slip,
+            m.mirrored, m.contact) == (forces, fx, fy, combined, transient, nonlinear, turn,
+                                       mirrored, contact)
+
+
+@pytest.mark.parametrize("code", [6, 9, 40, 44, 604, 1004])
+def test_use_mode_out_of_range_is_refused(code):
+    with pytest.raises(TirError, match=f"USE_MODE {code} not understood"):
+        tire_properties.UseMode.decode(code)
+
+
+def test_changed_values_are_validated_like_the_file():
+    p = tire_properties.load(DEFAULT)
+    with pytest.raises(TirError, match="key FZMIN: FZMIN = .* must be less than FZMAX"):
+        p.with_values(FZMIN=p.values["FZMAX"])
+    with pytest.raises(TirError, match="key LFZO: must be positive"):
+        p.with_values(LFZO=0.0)
+    with pytest.raises(KeyError, match="not a coefficient of this model: NOPE"):
+        p.with_values(NOPE=1.0)
