@@ -408,3 +408,33 @@ def test_mirrored_tyre_in_turn_slip_is_the_reflection(tmp_path, phit, gamma, vx,
     assert abs(f.mz - n.mz) > 1.0                # the spin's sign matters here
     assert (m.fx, m.my) == pytest.approx((f.fx, f.my), rel=1e-13)
     assert (m.fy, m.mx, m.mz) == pytest.approx((-f.fy, -f.mx, -f.mz), rel=1e-13)
+
+
+# ---- curvature factors E <= 1 ([P] 4.E14, 4.E24, 4.E44, 4.E56, 4.E64; MFeval useMode 111) --
+E_CASES = {  # E factor: (coefficient set to 1.5 / 1.0 / 0.9, its load and sign terms set 0)
+    "Ex": ("PEX1", ("PEX2", "PEX3", "PEX4")),
+    "Ey": ("PEY1", ("PEY2", "PEY3", "PEY4", "PEY5")),
+    "Et": ("QEZ1", ("QEZ2", "QEZ3", "QEZ4", "QEZ5")),
+    "Exa": ("REX1", ("REX2",)),
+    "Eyk": ("REY1", ("REY2",)),
+}
+
+
+@pytest.mark.parametrize("name", ["MF5.2", "MF6.1"])
+@pytest.mark.parametrize("which", list(E_CASES))
+def test_curvature_factors_are_clipped_at_one(name, which):
+    """An E factor above 1 is taken as 1 (the curve would fold back otherwise): the tyre with
+    E = 1.5 gives the same forces and moments as with E = 1.0, and E = 0.9 differs."""
+    key, zero = E_CASES[which]
+    p = _params(name)
+    base = {k: 0.0 for k in zero if k in p.values}
+
+    def run(e):
+        c = Coefficients(p.with_values(**base, **{key: e}))
+        return [mf.evaluate(c, 5000.0, kappa, alpha, 0.0, V)
+                for kappa, alpha in ((0.15, 0.12), (-0.3, -0.2), (0.6, 0.05))]
+
+    one, above, below = run(1.0), run(1.5), run(0.9)
+    for a, b, c in zip(one, above, below):
+        assert (b.fx, b.fy, b.mz) == (a.fx, a.fy, a.mz)
+    assert any((c.fx, c.fy, c.mz) != (a.fx, a.fy, a.mz) for a, c in zip(one, below))
