@@ -438,3 +438,22 @@ def test_curvature_factors_are_clipped_at_one(name, which):
     for a, b, c in zip(one, above, below):
         assert (b.fx, b.fy, b.mz) == (a.fx, a.fy, a.mz)
     assert any((c.fx, c.fy, c.mz) != (a.fx, a.fy, a.mz) for a, c in zip(one, below))
+
+
+@pytest.mark.parametrize("vx", [V, -V, 25.0])
+@pytest.mark.parametrize("kappa", [0.1, -0.25])
+def test_rolling_radius_at_the_spin_the_slip_defines(vx, kappa):
+    """Without a given spin, R_e is taken at the spin the slip defines (report eq. 1: kappa
+    = -V_sx / |V_x|, V_sx = V_x - omega R_e, so omega R_e = V_x + kappa |V_x|, reversing too);
+    R_e depends on omega through Q_V1 (non-zero in the MF 6.1 file), so R_e must be the fixed
+    point R_e = R_e(omega) of effective_rolling_radius; and the same as with that omega given."""
+    p = _params("MF6.1")
+    assert p.values["Q_V1"] != 0.0
+    c = Coefficients(p)
+    r = mf.evaluate(c, 5000.0, kappa, 0.02, 0.0, vx)
+    omega = (vx + kappa * abs(vx)) / r.re
+    assert r.re == pytest.approx(mf.effective_rolling_radius(c, 5000.0, omega), rel=1e-12)
+    assert r.re != pytest.approx(mf.effective_rolling_radius(c, 5000.0, 0.0), rel=1e-9)
+    given = mf.evaluate(c, 5000.0, kappa, 0.02, 0.0, vx, omega=omega)
+    assert given.re == pytest.approx(r.re, rel=1e-12) and given.my == pytest.approx(r.my,
+                                                                                   rel=1e-9)
