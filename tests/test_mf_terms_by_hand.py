@@ -146,17 +146,20 @@ def _eps_gamma(v, fz):
                                               (0.0, math.radians(4.0), 48.0),
                                               (0.3, math.radians(-3.0), 52.0)])
 @pytest.mark.parametrize("alpha", [math.radians(3.0), math.radians(-6.0)])
-def test_turn_slip_trail_reduction_zeta5(tmp_path, fz, phit, gamma, omega, alpha):
+@pytest.mark.parametrize("vx", [V, 0.5])
+def test_turn_slip_trail_reduction_zeta5(tmp_path, fz, phit, gamma, omega, alpha, vx):
     """The pneumatic trail under spin is the trail without it times zeta5 =
     cos(atan(QDTP1 R0 phi)) ([P] 4.E91, kappa = 0 so alpha_t,eq = alpha_t), with the spin
     phi = phi_t + (1 - eps_gamma) omega sin(gamma) / V_c ([P] 4.76, V_c = sqrt(Vx^2 + Vsy^2),
-    Vsy = Vx tan(alpha)) and eps_gamma = PECP1 (1 + PECP2 dfz) (4.90)."""
+    Vsy = Vx tan(alpha)) and eps_gamma = PECP1 (1 + PECP2 dfz) (4.90). Below VXLOW, V_c is
+    taken as at least VXLOW (MFeval: a spin from camber needs a speed to divide by; the slip
+    angle itself is faded there, 0.3 m/s and 10 deg stay below VXLOW)."""
     p, v = _turn_slip_file(tmp_path, TS_CHANGED)
     c5, c4 = Coefficients(p, use_mode=5), Coefficients(p, use_mode=4)
     kw = {} if omega is None else {"omega": omega}
-    t5 = mf.evaluate(c5, fz, 0.0, alpha, gamma, V, phit=phit, **kw).t
-    t4 = mf.evaluate(c4, fz, 0.0, alpha, gamma, V, **kw).t
-    vc = math.hypot(V, V * math.tan(alpha))
+    t5 = mf.evaluate(c5, fz, 0.0, alpha, gamma, vx, phit=phit, **kw).t
+    t4 = mf.evaluate(c4, fz, 0.0, alpha, gamma, vx, **kw).t
+    vc = max(math.hypot(vx, vx * math.tan(alpha)), v["VXLOW"])
     w = 0.0 if omega is None else omega
     phi = phit + (1.0 - _eps_gamma(v, fz)) * w * math.sin(gamma) / vc
     zeta5 = math.cos(math.atan(v["QDTP1"] * v["UNLOADED_RADIUS"] * phi))
@@ -457,3 +460,21 @@ def test_rolling_radius_at_the_spin_the_slip_defines(vx, kappa):
     given = mf.evaluate(c, 5000.0, kappa, 0.02, 0.0, vx, omega=omega)
     assert given.re == pytest.approx(r.re, rel=1e-12) and given.my == pytest.approx(r.my,
                                                                                    rel=1e-9)
+
+
+@pytest.mark.parametrize("kappa", [0.1, -0.2])
+@pytest.mark.parametrize("vx", [V, -V])
+def test_turn_slip_spin_without_omega_is_the_rolling_spin(tmp_path, kappa, vx):
+    """Without a given wheel spin the camber part of phi (4.76) uses the spin the slip
+    defines, omega = (Vx + kappa |Vx|) / R_e (report eq. 1): the same as giving that omega,
+    up to R_e's own small speed dependence (Q_V1: ~1e-3 here)."""
+    p, _ = _turn_slip_file(tmp_path, TS_CHANGED)
+    c5 = Coefficients(p, use_mode=5)
+    g, a = math.radians(4.0), math.radians(2.0)
+    r = mf.evaluate(c5, 5000.0, kappa, a, g, vx, phit=0.0)
+    omega = (vx + kappa * abs(vx)) / r.re
+    given = mf.evaluate(c5, 5000.0, kappa, a, g, vx, omega=omega, phit=0.0)
+    still = mf.evaluate(c5, 5000.0, kappa, a, g, vx, omega=vx / r.re, phit=0.0)
+    assert abs(still.mz - given.mz) > 0.01 * abs(given.mz)     # the kappa |Vx| part counts
+    assert r.fy == pytest.approx(given.fy, rel=1e-3) and r.mz == pytest.approx(given.mz,
+                                                                             rel=1e-3)
