@@ -478,3 +478,17 @@ def test_turn_slip_spin_without_omega_is_the_rolling_spin(tmp_path, kappa, vx):
     assert abs(still.mz - given.mz) > 0.01 * abs(given.mz)     # the kappa |Vx| part counts
     assert r.fy == pytest.approx(given.fy, rel=1e-3) and r.mz == pytest.approx(given.mz,
                                                                              rel=1e-3)
+
+
+@pytest.mark.parametrize("name", ["MF5.2", "MF6.1"])
+@pytest.mark.parametrize("gamma", [0.0, math.radians(3.0)])
+def test_residual_torque_peak_turns_with_travel(name, gamma):
+    """README "Driving backwards": D_r ([P] 4.E47, sgn Vx) turns with the direction of travel.
+    With B_r = 0 (QBZ9 = QBZ10 = 0) Mzr is D_r itself (4.E75), and nothing else in D_r
+    depends on the direction: Mzr(-Vx) = -Mzr(Vx) at the same slip angle, camber and load."""
+    p = _params(name).with_values(QBZ9=0.0, QBZ10=0.0)
+    c = Coefficients(p)
+    a = math.radians(3.0)
+    fwd, back = (mf.evaluate(c, 5000.0, 0.0, a, gamma, vx) for vx in (V, -V))
+    assert abs(fwd.mzr) > 0.5
+    assert back.mzr == pytest.approx(-fwd.mzr, rel=1e-12)
