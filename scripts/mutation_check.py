@@ -18,7 +18,8 @@ then the tests run there:
 
 The first 51 mutants ("set A") were written before the tests of issue 11 step 3, the 14 of
 "set B" after them, the 45 of "set C" (ids ``c-...``) in session 2 before that session's
-tests, the 38 of "set D" (ids ``d-...``) in session 3 before that session's tests (all
+tests, the 38 of "set D" (ids ``d-...``) in session 3 before that session's tests, the 40
+of "set E" (ids ``e-...``) in session 4 before that session's tests (all
 held out: what a careful engineer might plausibly get wrong, not tuned to
 the tests); they are data, one table a set, in ``scripts/mutants.toml``. First run of the
 51 (tests of 1e6d612): 48 caught (94.1 %); the three misses (INFLPRES for NOMPRES in My,
@@ -28,7 +29,7 @@ reported ``n/a`` and listed at the end: retarget it.
 
     .venv/bin/python scripts/mutation_check.py            # all mutants (~15-25 min, 2 cores)
     .venv/bin/python scripts/mutation_check.py -k frames  # a subset by id substring
-    .venv/bin/python scripts/mutation_check.py --set D    # one held-out set (A, B, C, D)
+    .venv/bin/python scripts/mutation_check.py --set D    # one held-out set (A .. E)
     .venv/bin/python scripts/mutation_check.py --list     # print the mutants
     .venv/bin/python scripts/mutation_check.py --mutants F.toml   # a table of one's own
 
@@ -114,7 +115,7 @@ ROS_AFFECTED = tuple(FILES[k] for k in ("GR", "MS", "NC", "CD", "RB", "ND"))
 
 
 def _set_of(mid: str) -> str:
-    """The held-out set a mutant belongs to (A, B, C, D: its table in mutants.toml)."""
+    """The held-out set a mutant belongs to (A .. E: its table in mutants.toml)."""
     return SET_OF[mid]
 
 
