@@ -81,17 +81,16 @@ def test_transient_spin_slip_relaxes_to_eq17_with_sigma_alpha(params, case):
         # sigma_alpha is constant here (constant load and camber): eq. 18 / 22 exactly
         want = phi * -math.expm1(-abs(cs.vx) * t / o.sigma_alpha)
         assert o.phi_t == pytest.approx(want, rel=1e-9, abs=1e-12), k
-    # the spin the Magic Formula got is phi' (its forces equal a direct evaluation)
+    # the spin the Magic Formula got is phi', its turn slip the kinematic -psi_dot / V_c
+    # (README "Model"): its forces equal a direct evaluation
+    vc = max(math.hypot(cs.vx, cs.vy), float(params.values["VXLOW"]))
     got = mf.evaluate(tire.coeffs, o.fz, o.kappa_t, o.alpha_t, o.gamma_t, o.vx, omega=o.omega,
-                      reduce_slips=False, phi=o.phi_t)
+                      reduce_slips=False, phi=o.phi_t, phit=-cs.yaw_rate / vc)
     for f in ("fx", "fy", "mz"):
         assert getattr(o, f) == pytest.approx(getattr(got, f), rel=1e-9, abs=1e-9), f
 
 
 @pytest.mark.parametrize("case", CASES, ids=IDS)
-@pytest.mark.xfail(condition=True, strict=False, reason="defect found 04:10: step_wheel "
-                   "passes the spin phi but no turn slip phi_t, so M_zphi90 is 0 with a yaw "
-                   "rate (Mz off by up to 0.2 N m here); fixed after the held-out run")
 def test_steady_tyre_with_yaw_rate_equals_evaluate_with_turn_slip(params, case):
     """The steady Tire is the Magic Formula at its kinematic inputs: with a yaw rate that is
     evaluate(phit=-psi_dot / V_c, omega=omega), the spin slip and M_zphi90 included."""

@@ -351,7 +351,11 @@ def step_wheel(c, cp, g, st, inp, dt, out):
         at = atan(tan_at)
     # one call site of the Magic Formula (it is compiled into this function once); the
     # steady model fades the kinematic slips below VXLOW, the transient one does not
-    res = mf.mf_evaluate(c, fz, kt, at, gt, vx, omega, 1.0, g[G_STEADY], pressure, NAN,
+    # besides the spin phi (the states carry it) the turn slip phi_t = -psi_dot / V_c
+    # ([P] 4.75) enters M_zphi90 ([P] 4.E104): the kinematic one, no state of the report
+    # relaxes it
+    ptt = -inp[I_YAW_RATE] / max(math.hypot(vx, vy), c[VXLOW]) if c[TURN_SLIP] else NAN
+    res = mf.mf_evaluate(c, fz, kt, at, gt, vx, omega, 1.0, g[G_STEADY], pressure, ptt,
                          pt if c[TURN_SLIP] else NAN, re)
     if not g[G_STEADY]:
         if res[9] > 0.0 and fz > 0.0:                        # K_xk, mu_x Fz / K_xk
