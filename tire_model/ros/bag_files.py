@@ -284,8 +284,11 @@ def replay(in_bag: str, cfg: NodeConfig, out_bag: str, storage: str = "mcap",
                 stamps[i] = cdr.decode_wrench_stamped(raw_of(i))[0]
             except cdr.CdrError:
                 stamps[i] = int(logtimes[i])
-    # inputs in stamp order, fed as their time comes (as they reach a node)
-    order = np.lexsort((np.arange(n), stamps))
+    # inputs as they reach a node: in timer mode in stamp order, each fed when its tick
+    # comes; in lock-step in the bag's order, every one (the node steps on each input, not
+    # on the clock, and a stamp going back is a client restart: README "Co-simulation")
+    lockstep = cfg.mode == "lockstep"
+    order = np.arange(n) if lockstep else np.lexsort((np.arange(n), stamps))
     # each wheel's outputs in the namespace of its last state input
     states = order[is_state[order]]
     _, first_at = np.unique(wheel_of[states], return_index=True)
@@ -298,7 +301,7 @@ def replay(in_bag: str, cfg: NodeConfig, out_bag: str, storage: str = "mcap",
         raise BagError(f"{in_bag}: no wheel state for the wheels {', '.join(wheels)}")
     first, last = int(stamps[good].min()), int(stamps[good].max())
     t = -(-first // period) * period
-    ticks = range(t, last + 1, period)
+    ticks = range(t, last + (period if lockstep else 1), period)   # lock-step: to the last
     feed_tick = np.maximum(0, -(-(stamps - t) // period))
     order = order[feed_tick[order] < len(ticks)]      # never fed: after the last tick
     kinds = [k for k in OUTPUTS if k in getattr(cfg, "output_rates", OUTPUTS)]
