@@ -89,3 +89,13 @@ def test_nan_equals_nan_only(tmp_path):
     nan_b = _bag(str(tmp_path / "nb"), 1000.0, kappa=float("nan"))
     assert _rc(nan_a, nan_b, "--atol", "0", "--rtol", "0") == 0
     assert _rc(nan_a, _bag(str(tmp_path / "num"), 1000.0)) == 1
+
+
+def test_the_same_infinity_in_both_is_equal(tmp_path):
+    """+inf in both bags is unchanged (inf - inf is NaN, which must not count as a
+    difference); +inf against -inf or a number is a regression."""
+    inf = float("inf")
+    a = _bag(str(tmp_path / "ia"), 1000.0, kappa=inf)
+    assert _rc(a, _bag(str(tmp_path / "ib"), 1000.0, kappa=inf), "--atol", "0", "--rtol", "0") == 0
+    assert _rc(a, _bag(str(tmp_path / "im"), 1000.0, kappa=-inf)) == 1
+    assert _rc(a, _bag(str(tmp_path / "in"), 1000.0)) == 1

@@ -81,11 +81,10 @@ def test_transient_spin_slip_relaxes_to_eq17_with_sigma_alpha(params, case):
         # sigma_alpha is constant here (constant load and camber): eq. 18 / 22 exactly
         want = phi * -math.expm1(-abs(cs.vx) * t / o.sigma_alpha)
         assert o.phi_t == pytest.approx(want, rel=1e-9, abs=1e-12), k
-    # the spin the Magic Formula got is phi', its turn slip the kinematic -psi_dot / V_c
-    # (README "Model"): its forces equal a direct evaluation
-    vc = max(math.hypot(cs.vx, cs.vy), float(params.values["VXLOW"]))
+    # the spin the Magic Formula got is phi' and no turn slip (README "Model": the transient
+    # model leaves M_zphi90 out): its forces equal a direct evaluation
     got = mf.evaluate(tire.coeffs, o.fz, o.kappa_t, o.alpha_t, o.gamma_t, o.vx, omega=o.omega,
-                      reduce_slips=False, phi=o.phi_t, phit=-cs.yaw_rate / vc)
+                      reduce_slips=False, phi=o.phi_t)
     for f in ("fx", "fy", "mz"):
         assert getattr(o, f) == pytest.approx(getattr(got, f), rel=1e-9, abs=1e-9), f
 
@@ -155,3 +154,22 @@ def test_evaluate_spin_from_turn_slip_and_camber_is_pacejka_4_76(params, case):
     want = mf.evaluate(c, FZ, 0.03, a, g, vx, omega=omega, phit=phit, phi=phi)
     for f in ("fx", "fy", "mx", "my", "mz"):
         assert getattr(got, f) == pytest.approx(getattr(want, f), rel=1e-12, abs=1e-9), f
+
+
+@pytest.mark.parametrize("alpha_deg", [2.0, 8.0, 20.0])
+def test_aligning_moment_moves_monotonically_after_a_yaw_rate_step(params, alpha_deg):
+    """A step in yaw rate (0 -> 0.5 rad/s) at a steady slip angle: the spin relaxes as a
+    first-order lag, so Mz goes from its old steady value to its new one without leaving
+    the interval between them (review4 F2: a turn slip given unrelaxed beside the relaxed
+    spin made Mz jump the wrong way first)."""
+    a = alpha_deg * DEG
+    tire = Tire(params, use_mode=5, side="left")
+    for _ in range(400):
+        o = tire.step(0.002, _state(a, 0.0, 0.0))
+    before = o.mz
+    mz = [tire.step(0.002, _state(a, 0.0, 0.5)).mz for _ in range(600)]
+    after = mz[-1]
+    assert abs(mz[-1] - mz[-2]) < 1e-6 * max(1.0, abs(after))      # settled
+    lo, hi = min(before, after), max(before, after)
+    assert hi - lo > 0.05                                           # the spin is felt
+    assert all(lo - 1e-9 <= m <= hi + 1e-9 for m in mz), (before, after, min(mz), max(mz))

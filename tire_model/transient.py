@@ -304,7 +304,7 @@ def step_wheel(c, cp, g, st, inp, dt, out):
             a0_0, a0_1, a0_2, a0_3 = st[S_A0], st[S_A1], st[S_A2], st[S_A3]
         else:
             a0_0, a0_1, a0_2, a0_3 = a1_0, a1_1, a1_2, a1_3
-        if g[G_NONLINEAR] and not isnan(st[S_SIGMA_ALPHA]) and not airborne:
+        if g[G_NONLINEAR] and st[S_SIGMA_ALPHA] > 0.0 and not airborne:   # 0: was airborne
             # eq. 25: sigma_alpha follows the slope of Fy at the current alpha'; the
             # deflection is rescaled so that tan(alpha') = v_alpha / sigma stays put
             prev = atan(st[S_V_ALPHA] / st[S_SIGMA_ALPHA])
@@ -351,10 +351,12 @@ def step_wheel(c, cp, g, st, inp, dt, out):
         at = atan(tan_at)
     # one call site of the Magic Formula (it is compiled into this function once); the
     # steady model fades the kinematic slips below VXLOW, the transient one does not
-    # besides the spin phi (the states carry it) the turn slip phi_t = -psi_dot / V_c
-    # ([P] 4.75) enters M_zphi90 ([P] 4.E104): the kinematic one, no state of the report
-    # relaxes it
-    ptt = -inp[I_YAW_RATE] / max(math.hypot(vx, vy), c[VXLOW]) if c[TURN_SLIP] else NAN
+    # besides the spin phi the turn slip phi_t = -psi_dot / V_c ([P] 4.75) enters M_zphi90
+    # ([P] 4.E104); the steady model gives it. No state of the report relaxes it, and the
+    # kinematic one beside the relaxed spin phi' made Mz jump the wrong way after a yaw-rate
+    # step, so the transient model leaves it out (M_zphi90 = 0, README "Model")
+    ptt = (-inp[I_YAW_RATE] / max(math.hypot(vx, vy), c[VXLOW])
+           if c[TURN_SLIP] and g[G_STEADY] else NAN)
     res = mf.mf_evaluate(c, fz, kt, at, gt, vx, omega, 1.0, g[G_STEADY], pressure, ptt,
                          pt if c[TURN_SLIP] else NAN, re)
     if not g[G_STEADY]:

@@ -531,12 +531,15 @@ def compare(a_path: str, b_path: str, topics: list[str] | None = None, atol: flo
                     d.violations += 1
                     continue
                 x, y = na[name], nb[name]
-                diff = abs(x - y) if not (math.isnan(x) and math.isnan(y)) else 0.0
+                # NaN in both, or the same infinity, is equal (inf - inf is NaN)
+                diff = 0.0 if x == y or (math.isnan(x) and math.isnan(y)) else abs(x - y)
                 d.n += 1
                 d.sum_sq += diff * diff
                 if diff > d.max_abs or math.isnan(diff):
                     d.max_abs, d.worst_stamp = diff, stamp
-                if diff and not diff <= atol + rtol * abs(y):   # NaN in both: equal
+                # an infinity against anything else (or NaN against a number) is no
+                # finite difference: outside every tolerance, rtol |inf| included
+                if diff and not (math.isfinite(diff) and diff <= atol + rtol * abs(y)):
                     d.violations += 1
     return res
 
