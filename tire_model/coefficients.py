@@ -23,8 +23,9 @@ from .tire_properties import TireParameters
 TURN_SLIP_KEYS = ("PDXP1 PDXP2 PDXP3 PKYP1 PDYP1 PDYP2 PDYP3 PDYP4 PHYP1 PHYP2 PHYP3 PHYP4 "
                   "PECP1 PECP2 QDTP1 QCRP1 QCRP2 QBRP1 QDRP1").split()
 # Quantities of the coefficients alone, formed once per tyre (see Coefficients.__init__).
-DERIVED_KEYS = ("FZ0P CX CY DT_SCALE TRAIL_LFZO S_FZ0 SIGMA_FZ0 SIGMA_LFZO INV_VXLOW MX_EXTENDED MF6 MF62 TURN_SLIP "
-           "DPI0 SIDE COMBINED ON_X ON_Y HAS_PAC2002_RELAXATION HAS_CARCASS Q_FZ1").split()
+DERIVED_KEYS = ("FZ0P CX CY DT_SCALE LFZO_BY_FORMAT FZ0_BY_FORMAT INV_VXLOW MX_EXTENDED MF6 "
+                "MF62 TURN_SLIP DPI0 SIDE COMBINED ON_X ON_Y HAS_PAC2002_RELAXATION "
+                "HAS_CARCASS Q_FZ1").split()
 
 
 def _names() -> tuple[str, ...]:
@@ -83,13 +84,12 @@ class Coefficients:
             "FZ0P": fz0p,                                              # [P] 4.E1  F'z0
             "CX": v["PCX1"] * v["LCX"], "CY": v["PCY1"] * v["LCY"],    # 4.E11, 4.E21
             "DT_SCALE": v["UNLOADED_RADIUS"] / fz0p * v["LTR"],        # 4.E42
-            "TRAIL_LFZO": v["LFZO"] if mf_tyre else 1.0,
-            "S_FZ0": v["FNOMIN"] if mf_tyre else fz0p,
-            # relaxation lengths (report eq. 26-27 for PAC2002 files; MF-Tyre files as TNO's
-            # manual, which MFeval's calculateRelax follows: R0 / FNOMIN in sigma_kappa and
-            # an LFZO factor on sigma_alpha)
-            "SIGMA_FZ0": v["FNOMIN"] if mf_tyre else fz0p,
-            "SIGMA_LFZO": v["LFZO"] if mf_tyre else 1.0,
+            # each file format's own tool (README "The model"): where Adams' PAC2002 takes
+            # F'z0 and no LFZO factor, TNO's MF-Tyre (as MFeval) takes FNOMIN and LFZO; in
+            # the trail (t x LFZO), the moment arm s (Fy / Fz0) and the relaxation lengths
+            # (R0 / Fz0 in sigma_kappa, LFZO on sigma_alpha)
+            "LFZO_BY_FORMAT": v["LFZO"] if mf_tyre else 1.0,
+            "FZ0_BY_FORMAT": v["FNOMIN"] if mf_tyre else fz0p,
             "INV_VXLOW": 1.0 / v["VXLOW"],
             "MX_EXTENDED": float(any(v.get(k, 0.0) != 0.0
                                      for k in ("QSX4", "QSX10", "QSX12", "QSX13", "QSX14"))),

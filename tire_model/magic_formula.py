@@ -367,13 +367,13 @@ def mf_evaluate(c, fz, kappa, alpha, gamma, vx, omega, limits, reduce_slips, pre
         ar_eq = atan(sqrt(sq(tan(ar)) + kk)) * sign(ar)    # 4.E78
         tan_t = tan_a if at == alpha else tan(at)         # at = alpha when S_Ht = 0
         at_eq = atan(sqrt(sq(tan_t) + kk)) * sign(at)      # 4.E77
-        s_arm = (c[UNLOADED_RADIUS] * (c[SSZ1] + c[SSZ2] * (Fy / c[S_FZ0])
+        s_arm = (c[UNLOADED_RADIUS] * (c[SSZ1] + c[SSZ2] * (Fy / c[FZ0_BY_FORMAT])
                                       + (c[SSZ3] + c[SSZ4] * dfz) * gz) * c[LS])  # 4.E76 [T]
     else:
         Fx, Fy, SVyk, ar_eq, at_eq, s_arm, Gyk = Fx0, Fy0, 0.0, ar, at, 0.0, 1.0
     bt = Bt * at_eq
     t = (Dt * cos(Ct * shape_atan(bt, Et)) * cos_ap * smooth
-         * c[TRAIL_LFZO])                                    # 4.E73, LFZO [T]
+         * c[LFZO_BY_FORMAT])                                    # 4.E73, LFZO [T]
     if c[TURN_SLIP]:   # Cr = zeta7 (4.E46, 4.E103-4.E104)
         Mzp90 = Mzp_inf * (2.0 / PI) * atan(c[QCRP2] * c[UNLOADED_RADIUS] * abs(pt)) * Gyk
         zeta7 = (2.0 / PI) * acos(clip(Mzp90 / max(abs(Drp), 1e-12), -1.0, 1.0))

@@ -42,7 +42,7 @@ def sigma_kappa_pac2002(c, fz):
     files: R0 / FNOMIN, as the MF-Tyre equation manual and MFeval; README "The model")."""
     fz, dfz = _fz_dfz(c, fz)
     return (fz * (c[PTX1] + c[PTX2] * dfz) * exp(-c[PTX3] * dfz)
-            * (c[UNLOADED_RADIUS] / c[SIGMA_FZ0]) * c[LSGKP])
+            * (c[UNLOADED_RADIUS] / c[FZ0_BY_FORMAT]) * c[LSGKP])
 
 
 @kernel
@@ -51,7 +51,7 @@ def sigma_alpha_pac2002(c, fz, gamma):
     MF-Tyre equation manual and MFeval)."""
     fz, _ = _fz_dfz(c, fz)
     return (c[PTY1] * sin(2.0 * atan(fz / (c[PTY2] * c[FZ0P])))
-            * (1.0 - c[PKY3] * abs(gamma * c[LGAY])) * c[UNLOADED_RADIUS] * c[SIGMA_LFZO]
+            * (1.0 - c[PKY3] * abs(gamma * c[LGAY])) * c[UNLOADED_RADIUS] * c[LFZO_BY_FORMAT]
             * c[LSGAL])
 
 
