@@ -232,7 +232,7 @@ def _eps_gamma(c, fz):
 
 @kernel
 def vertical_load(c, g, st, inp):
-    """(Fz [N], airborne): prescribed, or from the penetration: MF 6.1 / 6.2 vertical
+    """(Fz [N], airborne = no load): prescribed, or from the penetration: MF 6.1 / 6.2 vertical
     model (tire_model.vertical, with the previous step's Fx, Fy) or, for MF 5.2, the
     linear VERTICAL_STIFFNESS; plus VERTICAL_DAMPING times the penetration rate."""
     if not isnan(inp[I_FZ]):
@@ -249,8 +249,10 @@ def vertical_load(c, g, st, inp):
         spring = _vertical_force_61(c, rho, inp[I_OMEGA], st[S_FX], st[S_FY], g[G_DPI])
     else:
         spring = c[VERTICAL_STIFFNESS] * pen
-    fz = spring + c[VERTICAL_DAMPING] * inp[I_PENETRATION_RATE]
-    return max(fz, 0.0), False
+    fz = max(spring + c[VERTICAL_DAMPING] * inp[I_PENETRATION_RATE], 0.0)
+    # no load is no contact (rebound faster than the spring, or an MF 6.1 tyre inside its
+    # free radius), as a prescribed Fz <= 0 (README flags: airborne)
+    return fz, fz <= 0.0
 
 
 @kernel
@@ -280,7 +282,6 @@ def step_wheel(c, cp, g, st, inp, dt, out):
     vx, vy, omega, gamma_c = inp[I_VX], inp[I_VY], inp[I_OMEGA], inp[I_GAMMA]
     dpi, pressure = g[G_DPI], g[G_PRESSURE]
     fz, airborne = vertical_load(c, g, st, inp)
-    airborne = airborne or fz <= 0.0     # no load is no contact (README flags: airborne)
     re = mf.rolling_radius(c, fz, omega, dpi)
     vsx = vx - omega * re                                  # report eq. 6-7
     ax = abs(vx)
