@@ -23,6 +23,11 @@ DEPTH = 1000      # messages a publisher of play holds for its subscribers
 # as messages queue.
 RECORD_DEPTH = 10000
 FINAL_DRAIN_S = 30.0   # at most this long to write what was queued when recording stopped
+# After the stop, a topic whose publisher sent nothing for this long is taken as complete: a
+# message published just before the stop can still be on its way (the publisher's process
+# not scheduled between stamping and writing it, or the middleware's threads), so an empty
+# queue alone does not mean everything sent before the stop is in.
+FINAL_QUIET_S = 0.5
 
 
 def _msg_class(msgtype: str):
@@ -111,6 +116,39 @@ def _drain(t, write, limit: int = 5000) -> int:
         t.last_source = info["source_timestamp"] or 0
         write(t, raws, times)
     return len(raws)
+
+
+def final_drain(topics, stop_ns: int, spin, write, flush, *, limit_s: float = FINAL_DRAIN_S,
+                quiet_s: float = FINAL_QUIET_S, clock=time.monotonic) -> list:
+    """Take every topic until it reaches a message its publisher sent at or after ``stop_ns``
+    (this machine's wall clock [ns], compared with the DDS source timestamp, i.e. the
+    publisher's clock), or its queue is empty and its publisher has sent nothing for
+    ``quiet_s`` [s] or is gone; at most ``limit_s`` [s] in all.
+    The topics still behind then (messages left queued).
+
+    Under load the queues can hold seconds of messages (a fixed 0.5 s drain left 413 of
+    227908 inputs in them once), and a queue found empty can still be waiting for a message
+    sent before the stop (CI lost one of 4815 that way): a reliable writer delivers its
+    samples in order, so the first one sent after the stop proves every earlier one is in."""
+    give_up = clock() + limit_s
+    quiet_until = {id(t): clock() + quiet_s for t in topics}
+    seen = {id(t): t.received for t in topics}
+    behind = list(topics)
+    while behind and clock() < give_up:
+        spin()                        # waits for traffic (the executor may take one message)
+        still = []
+        for t in behind:
+            emptied = _drain(t, write, limit=500) < 500
+            now = clock()
+            if t.received != seen[id(t)]:
+                seen[id(t)], quiet_until[id(t)] = t.received, now + quiet_s
+            if t.last_source >= stop_ns or (emptied and (
+                    now >= quiet_until[id(t)] or t.sub.get_publisher_count() == 0)):
+                continue
+            still.append(t)
+        behind = still
+        flush()
+    return behind
 
 
 def record(args) -> int:
@@ -221,17 +259,10 @@ def record(args) -> int:
                 if t is not None:                  # one executor pass per message is 5x
                     _drain(t, write)                # slower, and fell behind under load
             writer.flush_due()
-        # SIGINT or the end: everything published before this moment is written. Under
-        # load the queues can hold seconds of messages (a fixed 0.5 s drain left 413 of
-        # 227908 inputs in them once): take each topic until it is empty or reaches a
-        # message its publisher sent after the stop.
-        stop_ns, behind = time.time_ns(), [t for t in topics.values() if t is not None]
-        give_up = time.monotonic() + FINAL_DRAIN_S
-        while behind and time.monotonic() < give_up:
-            executor.spin_once(timeout_sec=0.01)
-            behind = [t for t in behind
-                      if _drain(t, write, limit=500) and t.last_source < stop_ns]
-            writer.flush_due()
+        # SIGINT or the end: everything published before this moment is written
+        behind = final_drain([t for t in topics.values() if t is not None], time.time_ns(),
+                             lambda: executor.spin_once(timeout_sec=0.01), write,
+                             writer.flush_due)
         if behind:
             _say(f"tire-bag record: WARNING: still behind on {len(behind)} topics after "
                  f"{FINAL_DRAIN_S:g} s of draining: messages left in their queues")
