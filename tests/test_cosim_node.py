@@ -1,11 +1,16 @@
 """tire_node in lock-step (co-simulation) as a process: no /clock needed, first input served,
-outputs equal to the offline message path to the bit, a missing wheel on /diagnostics."""
+outputs equal to the offline message path to the bit, a missing wheel on /diagnostics.
+
+Each test first makes sure the node's outputs reach it (``_served``): a DDS writer drops
+what it publishes before it has matched a reader, and a test sees only its readers' side
+of the match; a fixed sleep for the node's side failed under load (no outputs of the
+first step)."""
 import time
 
 import pytest
 
 from .ros_harness import RosTest, rclpy  # noqa: F401  (skips without rclpy)
-from .test_cosim_grid import T0, WHEELS, make, state
+from .test_cosim_grid import MS, T0, WHEELS, make, state
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
 from geometry_msgs.msg import WrenchStamped  # noqa: E402
@@ -15,6 +20,7 @@ from rclpy.serialization import deserialize_message  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+PROBE_K = 100_000          # the probe run's steps: 100 s after the tests' own (T0 + k ms)
 
 
 @pytest.fixture
@@ -38,10 +44,33 @@ def _start(ros):
                 m.header.stamp.sec * 10**9 + m.header.stamp.nanosec, m), RELIABLE)
     ros.spin_until(lambda: all(p.get_subscription_count() for p in pubs.values()), 20,
                    "discovery")
-    ros.spin_until(lambda: all(ros.node.count_publishers(f"wheels/{w}/wrench")
-                               for w in WHEELS), 20, "node publishers")
-    time.sleep(0.3)      # the node's subscriptions to our publishers, matched both ways
+    _served(ros, pubs, got)
     return pubs, got
+
+
+def _served(ros, pubs, got):
+    """Until the node's output writers have matched our readers: a probe run, stamped after
+    the test's steps, one step at a time until a step's outputs reach us on every wheel
+    (each writer delivers in order, so nothing of the probe is still on its way). The
+    test's first input, stamped before the probe's, then restarts the run (README
+    "Co-simulation"): undeflected tyres, no buffered input, its first input served."""
+    deadline = time.monotonic() + 60          # hang guard: discovery on a loaded machine
+    k = PROBE_K
+    while True:
+        for w in WHEELS:
+            pubs[w].publish(deserialize_message(state(w, k), Odometry))
+        stamp = T0 + k * MS
+        step = time.monotonic() + 0.5
+        while time.monotonic() < step and not all(stamp in got[w] for w in WHEELS):
+            ros.executor.spin_once(timeout_sec=0.01)
+        if all(stamp in got[w] for w in WHEELS):
+            break
+        assert ros.proc.poll() is None, f"tire_node exited:\n{ros.proc.stdout.read()}"
+        assert time.monotonic() < deadline, \
+            f"the node's outputs did not reach the test ({k - PROBE_K + 1} probe steps)"
+        k += 1
+    for w in WHEELS:
+        got[w].clear()
 
 
 def test_lockstep_node_equals_offline_without_clock(ros):
@@ -88,4 +117,5 @@ def test_lockstep_missing_wheel_on_diagnostics(ros):
                     return st
         return None
     ros.spin_until(lambda: waiting() is not None, 10, "diagnostics naming the missing wheel")
+    assert {kv.key: kv.value for kv in waiting().values}["model_time"] == str(T0)
     assert T0 + 10**6 not in got["front_left"]            # not stepped, never guessed
