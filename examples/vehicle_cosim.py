@@ -258,13 +258,43 @@ class RosTires:
                 raise RuntimeError("tire_node not found on this ROS_DOMAIN_ID (is it running "
                                    "with mode:=lockstep?)")
             self.executor.spin_once(timeout_sec=0.05)
-        time.sleep(0.2)          # the node's side of the match
+        self.discovery = discovery
+        self.served = False
 
     def _on_wrench(self, w, raw):
         stamp, _, force, torque = cdr.decode_wrench_stamped(raw)
         self.got[(w, stamp)] = (force, torque)
 
+    def handshake(self, stamp_ns: int, states: dict) -> None:
+        """Before the first step: until the node's wrench writers have matched our readers.
+        A writer drops what it publishes before it matched a reader (the first step's
+        outputs, published once, would never come), and this side sees only its readers'
+        half of the match. So: a probe run stamped after the first step, one step a second
+        with its states, until a step is answered on every wheel (each writer delivers in
+        order: nothing of the probe is left on its way); the first step, stamped before
+        the probe's, then restarts the node's run (README "Co-simulation"): undeflected
+        tyres, nothing buffered, the first input served."""
+        deadline = time.monotonic() + self.discovery
+        probe = stamp_ns
+        while True:
+            probe += 10**9
+            for w in self.wheels:
+                self.pub[w].publish(cdr.encode_odometry(probe, "odom", w, *states[w]))
+            keys = [(w, probe) for w in self.wheels]
+            step = time.monotonic() + 0.5
+            while time.monotonic() < step and not all(k in self.got for k in keys):
+                self.executor.spin_once(timeout_sec=0.01)
+            if all(k in self.got for k in keys):
+                break
+            if time.monotonic() > deadline:
+                raise RuntimeError("tire_node's wrenches do not reach this client (probe "
+                                   f"steps for {self.discovery} s; see /diagnostics)")
+        self.got.clear()
+        self.served = True
+
     def exchange(self, stamp_ns: int, states: dict) -> dict:
+        if not self.served:
+            self.handshake(stamp_ns, states)
         for w in self.wheels:
             self.pub[w].publish(cdr.encode_odometry(stamp_ns, "odom", w, *states[w]))
         keys = [(w, stamp_ns) for w in self.wheels]
