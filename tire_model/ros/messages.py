@@ -13,13 +13,15 @@ Inputs (README "ROS 2 node"):
   lock-step ahead of the model time), with ``load_source: topic`` before
   any load arrived, or outside the input limits (:class:`~tire_model.tire_grid.InputLimits`);
 - ``wheels/<w>/load`` (``geometry_msgs/WrenchStamped``, ``force.z``): rejected when
-  undecodable, not finite, negative, or above ``load_fnomin`` x FNOMIN.
+  undecodable, not finite, negative, or above ``load_fnomin`` x FNOMIN. A state is paired
+  with the newest load stamped at or before it, whichever arrived first (``LOAD_BUFFER``).
 
 Every rejection is counted per wheel and kind, and the last reason kept, for
 ``/diagnostics``.
 """
 from __future__ import annotations
 
+import bisect
 import math
 import time
 from collections import Counter
@@ -32,13 +34,18 @@ from ..node_config import OUTPUT_KINDS, NodeConfig
 from ..tire_grid import (LIMITS, N_SAMPLE, N_VALUES, SLIP_FIELDS, WheelSample, limits_row,
                          output_values, rejection, wheel_sample_row)
 from ..tire_properties import TireParameters
-from ..transient import O_FLAGS, TIRE_FLAGS
+from ..transient import I_FZ, O_FLAGS, TIRE_FLAGS
 from . import cdr
 
 SLIP_LABEL = ",".join(SLIP_FIELDS)
 OUTPUT_TOPICS = OUTPUT_KINDS
 LIMITED = 31            # MFResult flag bits of inputs limited to the .tir ranges
 OK, WARN, ERROR = 0, 1, 2       # diagnostic_msgs/DiagnosticStatus levels
+
+# Prescribed loads kept per wheel, by stamp: a state is paired with the newest one stamped at
+# or before it, so a load published ahead of its states, or arriving after them (two topics
+# are not ordered by DDS), still meets the right states, as in a replay sorted by stamp.
+LOAD_BUFFER = 256
 
 
 @dataclass
@@ -83,7 +90,9 @@ class MessagePath:
         self.grid = node_config.build_grid(cfg, tir)
         self.stats = {w: InputStats() for w in cfg.wheel_names}
         self.on_reject = on_reject
-        self._load: dict[str, float | None] = {w: None for w in cfg.wheel_names}
+        # prescribed loads by stamp (ascending) and their values [ns, N]
+        self._load_stamps: dict[str, list[int]] = {w: [] for w in cfg.wheel_names}
+        self._load_values: dict[str, list[float]] = {w: [] for w in cfg.wheel_names}
         self._frame = {w.name: w.frame for w in cfg.wheels}
         self._contact = {w: f"{w}_contact" for w in cfg.wheel_names}
         self._max_lead_ns = int(round(cfg.max_input_lead_s * 1e9))
@@ -233,10 +242,13 @@ class MessagePath:
             return None
         fz = math.nan
         if cfg.load_source == "topic":
-            fz = self._load[wheel]
+            fz = self.load_at(wheel, stamp)
             if fz is None:
                 self._reject(wheel, "no_load", f"no prescribed load received yet on "
-                             f"wheels/{wheel}/load")
+                             f"wheels/{wheel}/load" if not self._load_stamps[wheel] else
+                             f"no prescribed load stamped at or before the state "
+                             f"({stamp * 1e-9:.9g} s; the oldest kept is stamped "
+                             f"{self._load_stamps[wheel][0] * 1e-9:.9g} s)")
                 return None
         row = np.empty(N_SAMPLE)
         verdict = wheel_sample_row(values, i_twist, self._radius[wheel], cfg.road_height, fz,
@@ -252,21 +264,47 @@ class MessagePath:
     def on_load(self, wheel: str, raw: bytes) -> bool:
         """A serialized ``geometry_msgs/WrenchStamped`` prescribing ``wheel``'s load."""
         try:
-            fz = cdr.decode_wrench_stamped(raw)[2][2]
+            stamp, _, force, _ = cdr.decode_wrench_stamped(raw)
         except cdr.CdrError:
             self._reject(wheel, "undecodable", "undecodable load (not a CDR "
                          "geometry_msgs/WrenchStamped)")
             return False
-        return self.set_load(wheel, fz)
+        return self.set_load(wheel, force[2], stamp)
 
-    def set_load(self, wheel: str, fz: float) -> bool:
+    def set_load(self, wheel: str, fz: float, stamp_ns: int = 0) -> bool:
+        """A prescribed load ``fz`` [N] stamped ``stamp_ns`` [ns] (0: unstamped, it serves
+        every state until a newer one comes). It serves the states stamped at or after it,
+        up to the next load's stamp, the buffered ones too. A stamp before the newest load's
+        starts the loads again (the publisher's clock went back: a restart, a looped bag);
+        the same stamp again replaces its load."""
         limit = LIMITS.load_fnomin * self.tir[wheel].FNOMIN
         if not (math.isfinite(fz) and 0.0 <= fz <= limit):
             self._reject(wheel, "load", f"prescribed load {fz!r} N is not a force in "
                          f"[0, {limit:g}] N ({LIMITS.load_fnomin:g} FNOMIN)")
             return False
-        self._load[wheel] = fz
+        stamps, values = self._load_stamps[wheel], self._load_values[wheel]
+        if stamps and stamp_ns == stamps[-1]:
+            values[-1] = fz
+        else:
+            if stamps and stamp_ns < stamps[-1]:
+                stamps.clear()
+                values.clear()
+            stamps.append(stamp_ns)
+            values.append(fz)
+            if len(stamps) > LOAD_BUFFER:
+                del stamps[0], values[0]
+        # buffered states stamped at or after it were paired with an older load (or none
+        # could be: they were rejected): this one is theirs now
+        ch = self.grid.wheels[wheel]
+        for sample in ch.samples[bisect.bisect_left(ch.stamps, stamp_ns):]:
+            sample.row[I_FZ] = fz
         return True
+
+    def load_at(self, wheel: str, stamp_ns: int) -> float | None:
+        """The prescribed load [N] of ``wheel`` that serves a state stamped ``stamp_ns``: the
+        newest stamped at or before it (None: none)."""
+        i = bisect.bisect_right(self._load_stamps[wheel], stamp_ns)
+        return self._load_values[wheel][i - 1] if i else None
 
     # --- outputs -------------------------------------------------------------------------
     def advance_to(self, now_ns: int) -> int:
@@ -376,6 +414,14 @@ class MessagePath:
             level = max(level, WARN)
             kinds = ", ".join(f"{k} {n}" for k, n in sorted(st.rejected.items()))
             msgs.append(f"{st.rejected_total} inputs rejected ({kinds}; last: {st.reason})")
+        if self.cfg.load_source == "topic" and ch.sample is not None:
+            at = ch.sample.stamp_ns
+            loads = self._load_stamps[wheel]
+            i = bisect.bisect_right(loads, at)
+            if i and loads[i - 1] and (at - loads[i - 1]) * 1e-9 > timeout:   # 0: unstamped
+                level = max(level, WARN)
+                msgs.append(f"stale load: the state served is {(at - loads[i - 1]) * 1e-9:.3g} s "
+                            f"newer than its load (input_timeout_s {timeout:g})")
         if ch.model_resets:
             level = max(level, WARN)
             msgs.append(f"{ch.model_resets} tyre resets after a non-finite state")
