@@ -69,7 +69,8 @@ def subscription_qos(infos):
 class _Topic:
     __slots__ = ("name", "msgtype", "conn", "sub", "received", "written", "lost", "failed",
                  "reliable", "publishers", "matched", "last_seq", "gaps", "seq_unchecked",
-                 "last_source", "left", "setup_gaps", "settled")
+                 "last_source", "left", "setup_gaps", "settled", "stop_ns", "heads",
+                 "writers_after")
 
     def __init__(self, name, msgtype):
         self.name, self.msgtype = name, msgtype
@@ -81,6 +82,26 @@ class _Topic:
         self.settled = False
         self.last_source = 0          # source timestamp of the newest message taken [ns]
         self.left = False             # messages were left queued when recording stopped
+        self.stop_ns = None           # when recording stopped (this machine's clock) [ns]
+        self.heads = set()            # newest sequence number of each chain sent after it
+        self.writers_after = 0        # writers seen sending after the stop (chains started)
+
+    def note_source(self, seq, source_ns) -> None:
+        """A taken message's DDS source timestamp [ns] and sequence number. After the stop,
+        its messages sent after it are sorted into writers by their sequence numbers (each
+        writer numbers its own 1, 2, 3, ...; rclpy names no writer): a number that follows
+        a chain's newest extends it, any other starts a chain, i.e. another writer. Two
+        writers' numbers can be taken for one chain (then the drain waits longer, safe);
+        one writer's can pass for two only if it lost messages after the stop."""
+        self.last_source = source_ns or 0
+        if self.stop_ns is None or self.last_source < self.stop_ns:
+            return
+        if seq is not None and seq - 1 in self.heads:
+            self.heads.discard(seq - 1)
+        else:
+            self.writers_after += 1
+        if seq is not None:
+            self.heads.add(seq)
 
     def count_sequence(self, seq, publishers: int) -> None:
         """Losses the middleware does not report: every DDS writer numbers its samples
@@ -109,30 +130,38 @@ def _drain(t, write, limit: int = 5000) -> int:
                 break
             raw, info = got
             count(info["publication_sequence_number"], t.matched)
+            if t.stop_ns is not None:
+                t.note_source(info["publication_sequence_number"], info["source_timestamp"])
             raws.append(raw)
             times.append(info["received_timestamp"])
     if raws:
         t.received += len(raws)
-        t.last_source = info["source_timestamp"] or 0
+        if t.stop_ns is None:          # while recording, only the newest matters
+            t.last_source = info["source_timestamp"] or 0
         write(t, raws, times)
     return len(raws)
 
 
 def final_drain(topics, stop_ns: int, spin, write, flush, *, limit_s: float = FINAL_DRAIN_S,
                 quiet_s: float = FINAL_QUIET_S, clock=time.monotonic) -> list:
-    """Take every topic until it reaches a message its publisher sent at or after ``stop_ns``
-    (this machine's wall clock [ns], compared with the DDS source timestamp, i.e. the
-    publisher's clock), or its queue is empty and its publisher has sent nothing for
-    ``quiet_s`` [s] or is gone; at most ``limit_s`` [s] in all.
+    """Take every topic until each of its publishers has reached a message it sent at or
+    after ``stop_ns`` (this machine's wall clock [ns], compared with the DDS source
+    timestamp, i.e. the publisher's clock), or its queue is empty and its publishers have
+    sent nothing for ``quiet_s`` [s] or are gone; at most ``limit_s`` [s] in all.
     The topics still behind then (messages left queued).
 
     Under load the queues can hold seconds of messages (a fixed 0.5 s drain left 413 of
     227908 inputs in them once), and a queue found empty can still be waiting for a message
     sent before the stop (CI lost one of 4815 that way): a reliable writer delivers its
-    samples in order, so the first one sent after the stop proves every earlier one is in."""
+    samples in order, so the first one sent after the stop proves every earlier one of that
+    writer is in. Of that writer only: DDS keeps no order between the writers of a topic, so
+    a topic with several publishers ends when as many writers (told apart by their sequence
+    numbers, _Topic.note_source) have each sent one after the stop."""
     give_up = clock() + limit_s
     quiet_until = {id(t): clock() + quiet_s for t in topics}
     seen = {id(t): t.received for t in topics}
+    for t in topics:
+        t.stop_ns, t.heads, t.writers_after = stop_ns, set(), 0
     behind = list(topics)
     while behind and clock() < give_up:
         spin()                        # waits for traffic (the executor may take one message)
@@ -142,8 +171,9 @@ def final_drain(topics, stop_ns: int, spin, write, flush, *, limit_s: float = FI
             now = clock()
             if t.received != seen[id(t)]:
                 seen[id(t)], quiet_until[id(t)] = t.received, now + quiet_s
-            if t.last_source >= stop_ns or (emptied and (
-                    now >= quiet_until[id(t)] or t.sub.get_publisher_count() == 0)):
+            publishers = t.sub.get_publisher_count()
+            if t.writers_after >= max(1, publishers) or (emptied and (
+                    now >= quiet_until[id(t)] or publishers == 0)):
                 continue
             still.append(t)
         behind = still
@@ -204,7 +234,8 @@ def record(args) -> int:
         def cb(raw, info, t=t):     # a message the executor took (while waiting)
             t.received += 1
             t.count_sequence(info.get("publication_sequence_number"), t.matched)
-            t.last_source = info.get("source_timestamp") or 0
+            t.note_source(info.get("publication_sequence_number"),
+                          info.get("source_timestamp"))
             write(t, [raw], [info.get("received_timestamp") or time.time_ns()])
 
         def lost(status, t=t):
