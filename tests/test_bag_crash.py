@@ -207,7 +207,10 @@ def test_sigint_loses_nothing(tmp_path):
     bag, sent, log = _run(tmp_path, "mcap", signal.SIGINT, 4800)
     got = set(_recorded_stamps(bag))
     assert len(sent) >= 4800
-    assert all(s in got for s in sent), f"{sum(s not in got for s in sent)} lost\n{log}"
+    lost = [i for i, s in enumerate(sent) if s not in got]
+    assert not lost, (f"{len(lost)} of {len(sent)} lost: sent #{lost[0]} to #{lost[-1]}, "
+                      f"{(sent[lost[0]] - sent[0]) * 1e-6:.0f} to "
+                      f"{(sent[lost[-1]] - sent[0]) * 1e-6:.0f} ms after the first\n{log}")
     assert "nothing dropped" in log
 
 

@@ -46,3 +46,10 @@ def test_messages_after_the_stop_from_one_writer_count_once():
     behind, written, passes = _run([t], arrivals, quiet_s=10.0, limit_s=0.3)
     assert behind == [t]          # B never sent after the stop, A's 30 are one writer
     assert len(written[t.name]) == 30
+
+
+def test_without_sequence_numbers_writers_are_not_told_apart():
+    t = _topic("/diagnostics", publishers=2)     # an rmw that gives no numbers gives 0
+    arrivals = {k: [(t, _msg(0, STOP_NS + k * 1_000_000))] for k in range(40)}
+    behind, written, passes = _run([t], arrivals, quiet_s=10.0, limit_s=0.3)
+    assert behind == [t]                          # not ended by two of one writer's messages

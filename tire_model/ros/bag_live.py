@@ -96,11 +96,13 @@ class _Topic:
         self.last_source = source_ns or 0
         if self.stop_ns is None or self.last_source < self.stop_ns:
             return
-        if seq is not None and seq - 1 in self.heads:
+        if not seq:                   # no numbers (0: the rmw does not give them): writers
+            self.writers_after = max(self.writers_after, 1)   # cannot be told apart
+        elif seq - 1 in self.heads:
             self.heads.discard(seq - 1)
+            self.heads.add(seq)
         else:
             self.writers_after += 1
-        if seq is not None:
             self.heads.add(seq)
 
     def count_sequence(self, seq, publishers: int) -> None:
