@@ -61,23 +61,26 @@ def test_node_matches_offline_core(ros):
             else:
                 got[(w, kind)][m.header.stamp.sec * 10**9 + m.header.stamp.nanosec] = m
         return cb
+    subs = []
     for w in wheels:
-        ros.node.create_subscription(WrenchStamped, f"wheels/{w}/wrench", keep(w, "wrench"),
-                                     RELIABLE)
-        ros.node.create_subscription(WrenchStamped, f"wheels/{w}/contact_wrench",
-                                     keep(w, "contact_wrench"), RELIABLE)
-        ros.node.create_subscription(Float64MultiArray, f"wheels/{w}/slip", keep(w, "slip"),
-                                     RELIABLE)
+        subs += [ros.node.create_subscription(WrenchStamped, f"wheels/{w}/wrench",
+                                              keep(w, "wrench"), RELIABLE),
+                 ros.node.create_subscription(WrenchStamped, f"wheels/{w}/contact_wrench",
+                                              keep(w, "contact_wrench"), RELIABLE),
+                 ros.node.create_subscription(Float64MultiArray, f"wheels/{w}/slip",
+                                              keep(w, "slip"), RELIABLE)]
+    diags = []
+    subs.append(ros.node.create_subscription(DiagnosticArray, "/diagnostics", diags.append,
+                                             RELIABLE))
     ros.spin_until(lambda: all(p.get_subscription_count() for p in pubs.values())
                    and clock.get_subscription_count(), 20, "discovery")
-    ros.spin_until(lambda: all(ros.node.count_publishers(f"wheels/{w}/slip") for w in wheels),
-                   20, "node publishers")
+    # and every subscription of ours matched the node's publisher: an output (or the
+    # diagnostics step 1 waits for while the clock walks) sent before would go to no one
+    ros.spin_until(lambda: all(s.get_publisher_count() for s in subs), 20, "node publishers")
     n, dt = 150, 0.01
     msgs = {w: [wheel_state(k * dt, 1 if "left" in w else -1, w) for k in range(n + 1)]
             for w in wheels}
     t0 = 100 * 10**9
-    diags = []
-    ros.node.create_subscription(DiagnosticArray, "/diagnostics", diags.append, RELIABLE)
 
     def tick(t_ns):
         c = Clock()
@@ -104,26 +107,23 @@ def test_node_matches_offline_core(ros):
     walk(t0 - 24 * 10**8, t0)
     ros.spin_until(lambda: diags and received(diags[-1]) == [n + 1] * len(wheels), 10,
                    "diagnostics confirming every input")
-    # 4. lock-step: one clock step, then wait for the outputs it produces. rclpy takes
-    # /clock best effort, and its EventsExecutor now and then runs a sim-time timer only
-    # when the clock moves again (ros2/rclcpp#2457): after a wait the clock goes one step
-    # on, and the node's next tick serves every grid time the clock passed (its catch-up),
-    # so each stamp's outputs must still come, and equal the offline ones below
-    ahead = 0
+    # 4. lock-step: one clock step, then wait for the outputs it produces. The node must
+    # tick as soon as its clock reaches a tick time, however its executor dispatches timers
+    # (rclpy's EventsExecutor can run a sim-time timer twice for one expiry and then skip the
+    # next: the output came only when the clock moved again). rclpy takes /clock best effort,
+    # so a lost clock message is sent again: the same time, never a later one
     for k in range(1, n + 1):
         stamp = t0 + k * 10**7
         deadline = time.monotonic() + 10
-        if ahead < stamp:
-            tick(stamp)
+        tick(stamp)
         while not all(stamp in got[(w, "slip")] for w in wheels):
-            assert time.monotonic() < deadline, f"no outputs at step {k}"
+            assert time.monotonic() < deadline, f"no outputs at step {k} (the clock is at it)"
             for _ in range(20):
                 ros.executor.spin_once(timeout_sec=0.005)
                 if all(stamp in got[(w, "slip")] for w in wheels):
                     break
             else:
-                ahead = max(ahead, stamp) + 10**7
-                tick(ahead)
+                tick(stamp)
     # offline: the same bytes through the node's own message path (tire_model.ros.messages)
     cfg = NodeConfig.from_values({"wheels": tuple(wheels), "rate_hz": 100.0})
     path = MessagePath(cfg, node_config.load_tires(cfg))

@@ -18,7 +18,8 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import (FloatingPointRange, ParameterDescriptor, ParameterType,
                                 SetParametersResult)
-from rclpy.clock import Clock, ClockType
+from rclpy.clock import Clock, ClockType, JumpThreshold
+from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
@@ -93,8 +94,18 @@ class TireNode(Node):
             self.diag_timer = self.create_timer(1.0, self._publish_diagnostics,
                                                 clock=Clock(clock_type=ClockType.STEADY_TIME))
         else:
-            self.timer = self.create_timer(1.0 / self.cfg.rate_hz, self._tick)
+            self.timer = self.create_timer(1.0 / self.cfg.rate_hz, self._on_timer)
             self.diag_timer = self.create_timer(1.0, self._publish_diagnostics)
+        # On /clock (use_sim_time) the clock's own moves tick the node, not the timer: rclpy's
+        # EventsExecutor can run a sim-time timer twice for one expiry, and each run moves its
+        # next expiry a period on, so the tick after it was skipped and its outputs came only
+        # when the clock moved again (a simulator waiting for them stood still). A clock jump
+        # callback runs every time the time is set, whatever the executor does.
+        self._sim_next: int | None = None      # the next tick time on /clock [ns]
+        self._jump = (None if self.lockstep else self.get_clock().create_jump_callback(
+            JumpThreshold(min_forward=Duration(nanoseconds=1),
+                          min_backward=Duration(nanoseconds=-1), on_clock_change=True),
+            post_callback=self._on_clock_jump))
         self._pending: NodeConfig | None = None
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
@@ -133,6 +144,9 @@ class TireNode(Node):
                 path.on_states(w, raws, now)
 
     def destroy_node(self) -> None:
+        if self._jump is not None:
+            self._jump.unregister()
+            self._jump = None
         for _, handle, _ in self._polled_loads + self._polled_states:
             handle.destroy_when_not_in_use()
         self._polled_loads, self._polled_states = [], []
@@ -206,7 +220,8 @@ class TireNode(Node):
         self.path.reconfigure(self.cfg)
         if self.cfg.rate_hz != old.rate_hz and self.timer is not None:
             self.timer.cancel()
-            self.timer = self.create_timer(1.0 / self.cfg.rate_hz, self._tick)
+            self.timer = self.create_timer(1.0 / self.cfg.rate_hz, self._on_timer)
+            self._sim_next = None
         self.get_logger().info(f"parameters changed: {changes}")
 
     # --- inputs --------------------------------------------------------------------------
@@ -235,6 +250,23 @@ class TireNode(Node):
                 self._advance(ready)
 
     # --- timer ---------------------------------------------------------------------------
+    def _on_timer(self) -> None:
+        if not self.get_clock().ros_time_is_active:     # on /clock: _on_clock_jump ticks
+            self._tick()
+
+    def _on_clock_jump(self, jump) -> None:
+        """The ROS clock was set (a /clock message): tick when it reached the next time of
+        the rate grid (k / rate_hz), or went back (``_tick`` sees the jump and resets)."""
+        if not self.get_clock().ros_time_is_active:
+            self._sim_next = None
+            return
+        now = self.get_clock().now().nanoseconds
+        p = int(round(1e9 / self.cfg.rate_hz))
+        nxt = self._sim_next
+        if nxt is None or now >= nxt or now < nxt - p:
+            self._sim_next = now - now % p + p
+            self._tick()
+
     def _tick(self) -> None:
         now = self.get_clock().now().nanoseconds
         if self.polled:
