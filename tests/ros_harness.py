@@ -1,8 +1,10 @@
 """Helpers to run tire_node as a subprocess and talk to it from a test (no launch)."""
+import fcntl
 import itertools
 import os
 import subprocess
 import sys
+import tempfile
 import time
 
 import pytest
@@ -10,9 +12,40 @@ import pytest
 rclpy = pytest.importorskip("rclpy", reason="rclpy not installed: run scripts/test.sh")
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 
-# TIRE_TEST_DOMAIN_BASE keeps concurrent test runs on one machine apart (each its own range)
-_domains = itertools.count(int(os.environ.get("TIRE_TEST_DOMAIN_BASE", 0))
-                           or (os.getpid() % 40) * 5 + 1)
+_LOCKS = os.path.join(tempfile.gettempdir(), "tire_model_ros_domains")
+_held: dict[int, int] = {}    # domain -> descriptor of its lock, held by this process
+
+
+def _claim(domain: int) -> bool:
+    """Lock ``domain`` for this process and the nodes it starts (they inherit the lock), or
+    False when another test run on this machine holds it."""
+    os.makedirs(_LOCKS, exist_ok=True)
+    fd = os.open(os.path.join(_LOCKS, f"{domain}.lock"), os.O_CREAT | os.O_RDWR, 0o666)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        os.close(fd)
+        return False
+    _held[domain] = fd
+    return True
+
+
+def _free_domains(base: int):
+    """Counter values n from ``base`` whose domain n % 200 + 1 this process has claimed.
+
+    Concurrent test runs whose ranges overlap (a run takes more than 20 domains, and a base
+    of 0 picks one from the pid) used to share a domain: a test then read another run's
+    tire_node (friction_scale 1.0 or 0.9 where its own node had 0.8). A domain is now used
+    by one run at a time; a node left running by a killed run keeps its domain locked."""
+    for n in itertools.count(base):
+        if _claim(n % 200 + 1):
+            yield n
+
+
+# TIRE_TEST_DOMAIN_BASE keeps concurrent test runs on one machine apart (each its own range);
+# callers take ``next(_domains) % 200 + 1``
+_domains = _free_domains(int(os.environ.get("TIRE_TEST_DOMAIN_BASE", 0))
+                         or (os.getpid() % 40) * 5 + 1)
 
 
 def ros_env(domain: int) -> dict:
@@ -38,7 +71,8 @@ class RosTest:
     def start(self, *ros_args: str) -> subprocess.Popen:
         cmd = [sys.executable, "-m", "tire_model.ros.node", "--ros-args", *ros_args]
         self.proc = subprocess.Popen(cmd, env=self.env, stdout=subprocess.PIPE,
-                                     stderr=subprocess.STDOUT, text=True)
+                                     stderr=subprocess.STDOUT, text=True,
+                                     pass_fds=(_held[self.domain],))
         return self.proc
 
     def spin_until(self, cond, timeout: float, what: str):
