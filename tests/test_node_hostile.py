@@ -64,18 +64,23 @@ def test_hostile_inputs_never_kill_poison_or_freeze_the_node(ros):
     states = {w: node.create_publisher(Odometry, f"wheels/{w}/state", RELIABLE) for w in WHEELS}
     loads = {w: node.create_publisher(WrenchStamped, f"wheels/{w}/load", RELIABLE)
              for w in WHEELS}
-    got = {w: [] for w in WHEELS}        # (receive time, force and torque)
-    for w in WHEELS:
-        node.create_subscription(
-            WrenchStamped, f"wheels/{w}/wrench",
-            lambda m, w=w: got[w].append((time.monotonic(), (
-                m.wrench.force.x, m.wrench.force.y, m.wrench.force.z,
-                m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z))), RELIABLE)
+    # (model stamp [ns], force and torque): the node's model time runs on the system clock,
+    # so "within one input timeout" is judged in it, not by when this process got to a message
+    got = {w: [] for w in WHEELS}
+    subs = [node.create_subscription(
+        WrenchStamped, f"wheels/{w}/wrench",
+        lambda m, w=w: got[w].append((m.header.stamp.sec * 10**9 + m.header.stamp.nanosec, (
+            m.wrench.force.x, m.wrench.force.y, m.wrench.force.z,
+            m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z))), RELIABLE)
+        for w in WHEELS]
     diags = []
-    node.create_subscription(DiagnosticArray, "/diagnostics", diags.append, RELIABLE)
+    subs.append(node.create_subscription(DiagnosticArray, "/diagnostics", diags.append,
+                                         RELIABLE))
+    # both ways: the node reads our inputs, and we read its outputs (else its first outputs
+    # go to no one)
     ros.spin_until(lambda: all(p.get_subscription_count() for p in (*states.values(),
-                                                                    *loads.values())),
-                   20, "discovery")
+                                                                    *loads.values()))
+                   and all(s.get_publisher_count() for s in subs), 20, "discovery")
     rng = random.Random(15)
 
     def valid(seconds, wheels=WHEELS, alpha_deg=3.0):
@@ -87,8 +92,11 @@ def test_hostile_inputs_never_kill_poison_or_freeze_the_node(ros):
                 states[w].publish(state(w, now, alpha_deg=alpha_deg))
             ros.executor.spin_once(timeout_sec=0.01)
 
+    guard = time.monotonic() + 20               # a hang guard
     valid(1.0)
-    assert all(got[w] for w in WHEELS), "no wrench before the hostile inputs"
+    while not all(got[w] for w in WHEELS):
+        assert time.monotonic() < guard, "no wrench before the hostile inputs"
+        valid(0.1)
     # the hostile burst, with no valid input in between: every wheel goes quiet
     # paced like a 2 kHz publisher: the node's input queue (depth 50, keep last) is meant to
     # keep only the newest of a burst, and every case here must reach it
@@ -109,19 +117,24 @@ def test_hostile_inputs_never_kill_poison_or_freeze_the_node(ros):
     # input timeout. A stale wheel keeps publishing with its last sample, so only a changed
     # input shows that the new inputs are used: the lateral force must change sign.
     before = {w: got[w][-1][1][1] for w in WHEELS}
-    resumed = time.monotonic()
+    resumed = time.time_ns()            # the stamps of the resumed inputs are later
+    # the outputs of 3 input timeouts of model time after resuming, however late they come
+    guard = time.monotonic() + 30
     valid(3 * TIMEOUT_S, alpha_deg=-3.0)
+    while not all(got[w] and got[w][-1][0] > resumed + 3 * TIMEOUT_S * 1e9 for w in WHEELS):
+        assert time.monotonic() < guard, "no outputs 3 input timeouts after resuming (hang)"
+        valid(0.1, alpha_deg=-3.0)
     for w in WHEELS:
-        after = [t for t, _ in got[w] if t > resumed]
+        after = [t for t, _ in got[w] if resumed < t <= resumed + 3 * TIMEOUT_S * 1e9]
         assert len(after) > 50, f"{w}: only {len(after)} wrenches after resuming"
         flipped = [t for t, f in got[w] if t > resumed and f[1] * before[w] < 0]
-        assert flipped and flipped[0] - resumed <= TIMEOUT_S, \
+        assert flipped and flipped[0] - resumed <= TIMEOUT_S * 1e9, \
             f"{w} did not recover: the wrench does not follow the new inputs"
     for w in WHEELS:
         for _, values in got[w]:
             assert all(math.isfinite(v) for v in values), f"{w}: non-finite wrench {values}"
-    # /diagnostics names every reason
-    diag_end = time.monotonic() + 3.0
+    # /diagnostics names every reason (1 Hz; diag_end is a hang guard)
+    diag_end = time.monotonic() + 30.0
     wanted = {"speed", "inclination", "position", "spin", "non_finite", "stamp_ahead",
               "undecodable", "load"}
 
