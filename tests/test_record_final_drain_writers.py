@@ -53,3 +53,35 @@ def test_without_sequence_numbers_writers_are_not_told_apart():
     arrivals = {k: [(t, _msg(0, STOP_NS + k * 1_000_000))] for k in range(40)}
     behind, written, passes = _run([t], arrivals, quiet_s=10.0, limit_s=0.3)
     assert behind == [t]                          # not ended by two of one writer's messages
+
+
+def test_two_writers_running_level_do_not_pass_for_three():
+    """Two publishers started together number their messages alike: A 11, B 11, A 12, B 12
+    after the stop are two writers (their newest numbers are a multiset, not a set, in which
+    B 12 found no 11 left and counted a third writer: the topic of three publishers ended
+    before C's message sent before the stop was in). Review5 F1."""
+    t = _topic("/diagnostics", publishers=3)
+    a11, b11 = _msg(11, STOP_NS + 1_000), _msg(11, STOP_NS + 2_000)
+    a12, b12 = _msg(12, STOP_NS + 1_001_000), _msg(12, STOP_NS + 1_002_000)
+    c_before, c_after = _msg(5, STOP_NS - 1_000_000), _msg(6, STOP_NS + 5_000_000)
+    behind, written, passes = _run([t], {1: [(t, a11), (t, b11)], 2: [(t, a12), (t, b12)],
+                                         5: [(t, c_before)], 6: [(t, c_after)]})
+    assert behind == [] and passes == 7                   # C's message after the stop ends it
+    assert c_before[0] in written[t.name]
+
+
+def test_interleaved_writers_never_count_more_than_sent_after_the_stop():
+    """Every interleaving (each writer's own order kept) of two writers' numbers from close
+    starts, on a topic of three publishers whose third never sends: never ended by the
+    writers' rule (the quiet time ends it)."""
+    import itertools
+    for a0, b0 in itertools.product(range(1, 5), repeat=2):
+        a, b = list(range(a0, a0 + 4)), list(range(b0, b0 + 4))
+        for picks in set(itertools.permutations("aaaabbbb")):
+            t = _topic("/diagnostics", publishers=3)
+            ia, ib, arrivals = iter(a), iter(b), {}
+            for k, who in enumerate(picks):
+                arrivals[k] = [(t, _msg(next(ia) if who == "a" else next(ib),
+                                        STOP_NS + 1_000 * (k + 1)))]
+            behind, _, passes = _run([t], arrivals, quiet_s=10.0, limit_s=0.2)
+            assert behind == [t], (a0, b0, "".join(picks), t.writers_after)

@@ -11,6 +11,7 @@ import struct
 import sys
 import tempfile
 import time
+from collections import Counter
 
 from . import bag_files, bag_storage
 from .bag_storage import BagError
@@ -83,27 +84,34 @@ class _Topic:
         self.last_source = 0          # source timestamp of the newest message taken [ns]
         self.left = False             # messages were left queued when recording stopped
         self.stop_ns = None           # when recording stopped (this machine's clock) [ns]
-        self.heads = set()            # newest sequence number of each chain sent after it
+        self.heads = Counter()        # newest sequence numbers of the chains sent after it
         self.writers_after = 0        # writers seen sending after the stop (chains started)
 
     def note_source(self, seq, source_ns) -> None:
         """A taken message's DDS source timestamp [ns] and sequence number. After the stop,
         its messages sent after it are sorted into writers by their sequence numbers (each
         writer numbers its own 1, 2, 3, ...; rclpy names no writer): a number that follows
-        a chain's newest extends it, any other starts a chain, i.e. another writer. Two
-        writers' numbers can be taken for one chain (then the drain waits longer, safe);
-        one writer's can pass for two only if it lost messages after the stop."""
+        a chain's newest extends it, any other starts a chain, i.e. another writer. The
+        newest numbers are a multiset: two writers' chains can end on the same number (two
+        nodes started together), and each must keep its own. A writer's first number can
+        extend another's chain (that one's next then starts a chain: the drain waits
+        longer, safe); never are more chains counted than writers sent after the stop,
+        unless one lost messages after it (review5 F1: with a set, two writers running
+        level passed for three)."""
         self.last_source = source_ns or 0
         if self.stop_ns is None or self.last_source < self.stop_ns:
             return
         if not seq:                   # no numbers (0: the rmw does not give them): writers
             self.writers_after = max(self.writers_after, 1)   # cannot be told apart
-        elif seq - 1 in self.heads:
-            self.heads.discard(seq - 1)
-            self.heads.add(seq)
         else:
-            self.writers_after += 1
-            self.heads.add(seq)
+            heads = self.heads
+            if heads[seq - 1] > 1:
+                heads[seq - 1] -= 1
+            elif heads[seq - 1]:
+                del heads[seq - 1]
+            else:
+                self.writers_after += 1
+            heads[seq] += 1
 
     def count_sequence(self, seq, publishers: int) -> None:
         """Losses the middleware does not report: every DDS writer numbers its samples
@@ -163,7 +171,7 @@ def final_drain(topics, stop_ns: int, spin, write, flush, *, limit_s: float = FI
     quiet_until = {id(t): clock() + quiet_s for t in topics}
     seen = {id(t): t.received for t in topics}
     for t in topics:
-        t.stop_ns, t.heads, t.writers_after = stop_ns, set(), 0
+        t.stop_ns, t.heads, t.writers_after = stop_ns, Counter(), 0
     behind = list(topics)
     while behind and clock() < give_up:
         spin()                        # waits for traffic (the executor may take one message)
