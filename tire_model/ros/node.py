@@ -18,7 +18,7 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import (FloatingPointRange, ParameterDescriptor, ParameterType,
                                 SetParametersResult)
-from rclpy.clock import Clock, ClockType, JumpThreshold
+from rclpy.clock import Clock, ClockChange, ClockType, JumpThreshold
 from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
@@ -102,6 +102,10 @@ class TireNode(Node):
         # when the clock moved again (a simulator waiting for them stood still). A clock jump
         # callback runs every time the time is set, whatever the executor does.
         self._sim_next: int | None = None      # the next tick time on /clock [ns]
+        # on /clock now: read at every tick of the timer, kept by _on_clock_jump (rclpy calls
+        # it when ROS time is switched on or off); the clock's own property cost 2-2.5 us a
+        # tick (2-4 % of a four-wheel tick at 1 kHz, bench/bench_tick.py)
+        self._on_sim = self.get_clock().ros_time_is_active
         self._jump = (None if self.lockstep else self.get_clock().create_jump_callback(
             JumpThreshold(min_forward=Duration(nanoseconds=1),
                           min_backward=Duration(nanoseconds=-1), on_clock_change=True),
@@ -251,13 +255,16 @@ class TireNode(Node):
 
     # --- timer ---------------------------------------------------------------------------
     def _on_timer(self) -> None:
-        if not self.get_clock().ros_time_is_active:     # on /clock: _on_clock_jump ticks
+        if not self._on_sim:            # on /clock: _on_clock_jump ticks
             self._tick()
 
     def _on_clock_jump(self, jump) -> None:
         """The ROS clock was set (a /clock message): tick when it reached the next time of
         the rate grid (k / rate_hz), or went back (``_tick`` sees the jump and resets)."""
-        if not self.get_clock().ros_time_is_active:
+        self._on_sim = self.get_clock().ros_time_is_active
+        if not self._on_sim or jump.clock_change == ClockChange.ROS_TIME_ACTIVATED:
+            # switched to /clock at run time: its first message ticks (the clock is at 0, or
+            # a stale time, until then: a tick now was a second clock jump)
             self._sim_next = None
             return
         now = self.get_clock().now().nanoseconds
