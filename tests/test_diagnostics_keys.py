@@ -45,7 +45,7 @@ def test_the_keys_are_the_documented_ones():
     _, _, after = path.status("front_left", 0)
     per_kind = {k for k in after if k.startswith("rejected_")}
     assert per_kind == {"rejected_child_frame_id"}
-    documented = _documented_keys()
+    documented = _documented_keys() - {"ticks"}          # added by the node, not the path
     output_keys = {"fz", "fx", "fy", "mz", "kappa", "alpha", "flags"}
     assert set(after) - per_kind | {"rejected_<kind>"} == documented
     assert set(before) | {"rejected_<kind>"} == documented - output_keys   # "the last seven"
@@ -64,6 +64,16 @@ def test_model_time_is_the_outputs_stamp_in_integer_nanoseconds():
     assert values["model_time"] == T0 + 19 * MS and isinstance(values["model_time"], int)
     assert stamps == {T0 + 19 * MS}
     assert values["received"] == 20 and values["rejected"] == 0 and values["mode"] == "lockstep"
+
+
+def test_in_timer_mode_model_time_runs_with_the_ticks_before_any_input():
+    cfg = NodeConfig.from_values({"wheels": WHEELS})
+    path = MessagePath(cfg, node_config.load_tires(cfg))
+    assert path.status("front_left", T0)[2]["model_time"] is None      # before the first tick
+    path.advance_to(T0 + 5 * MS + 300)                                   # a tick, no input
+    values = path.status("front_left", T0 + 5 * MS + 300)[2]
+    assert values["model_time"] == T0 + 5 * MS and values["model_steps"] == 0   # 1 ms grid
+    assert not any(k in values for k in ("fz", "fx", "flags"))
 
 
 def test_wheel_defaults_side_from_the_name_and_an_empty_frame_is_the_wheel():

@@ -60,6 +60,7 @@ def _served(order, steps=40):
 def test_each_state_gets_its_own_load_in_any_arrival_order():
     expected = [_fz_of(k) for k in range(40)]
     _, load_first = _served(lambda k: [("load", k), ("state", k)])
+    # (the very first state needs a load before it: test_what_the_pairing_cannot_mend)
     _, state_first = _served(lambda k: [("state", k), ("load", k)] if k else
                              [("load", 0), ("state", 0)])
     _, load_ahead = _served(lambda k: [("load", k + 1), ("state", k)] if k else
@@ -67,6 +68,20 @@ def test_each_state_gets_its_own_load_in_any_arrival_order():
     assert load_first == expected
     assert state_first == expected            # the late load re-pairs its buffered state
     assert load_ahead == expected             # the next step's load does not serve this one
+
+
+def test_what_the_pairing_cannot_mend():
+    """README: a state arriving before any load stamped at or before it is rejected
+    (no_load); a load arriving after the tick that used its state leaves that tick as it was
+    (the next ticks hold the state with its own load)."""
+    path = _path()
+    assert path.on_state(W, _state(T0), T0) is None
+    assert path.stats[W].rejected == {"no_load": 1}
+    late = {5: [("state", 5)], 6: [("load", 5), ("load", 6), ("state", 6)]}  # load 5 late
+    _, got = _served(lambda k: late.get(k, [("load", k), ("state", k)]), steps=8)
+    assert got[:5] == [_fz_of(k) for k in range(5)]
+    assert got[5] == _fz_of(4)                                   # tick 5: the older load
+    assert got[6:] == [_fz_of(6), _fz_of(7)]
 
 
 def test_a_state_older_than_every_kept_load_is_rejected_no_load():
