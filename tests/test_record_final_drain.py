@@ -127,3 +127,38 @@ def test_topics_end_independently():
     assert behind == [] and written[quiet.name] == []
     assert passes == pytest.approx(50, abs=1)      # the quiet one's 0.5 s
     assert len(written[busy.name]) == 11           # busy reached the stop at pass 10: no more
+
+
+def _streaming(name="/wheels/w0/state", publishers=1):
+    """A topic whose newest message before the stop was sent 1 ms before it."""
+    t = _topic(name, publishers)
+    t.last_source = STOP_NS - 1_000_000
+    return t
+
+
+def test_a_streaming_publisher_stalled_around_the_stop_loses_nothing():
+    """Its message sent just before the stop comes 0.6 s late (the publisher's process was not
+    scheduled), longer than the quiet time: the drain waits for the message sent after the
+    stop, which proves it has everything before."""
+    t = _streaming()
+    late, after = _msg(7, STOP_NS - 100_000), _msg(8, STOP_NS + 600_000_000)
+    behind, written, passes = _run([t], {60: [(t, late)], 61: [(t, after)]}, quiet_s=0.5)
+    assert behind == [] and written[t.name] == [late[0], after[0]] and passes == 62
+
+
+def test_a_streaming_publisher_that_goes_silent_ends_after_the_stream_time():
+    t = _streaming()
+    behind, written, passes = _run([t], {}, quiet_s=0.5, stream_s=5.0)
+    assert behind == [] and written[t.name] == []
+    assert passes == pytest.approx(500, abs=1)
+
+
+def test_a_streaming_publisher_that_leaves_ends_its_topic_at_once():
+    t = _streaming()
+
+    class Gone(_Sub):
+        def get_publisher_count(self):
+            return 0
+    t.sub = Gone()
+    behind, _, passes = _run([t], {}, quiet_s=0.5, stream_s=5.0)
+    assert behind == [] and passes == 1

@@ -29,6 +29,12 @@ FINAL_DRAIN_S = 30.0   # at most this long to write what was queued when recordi
 # not scheduled between stamping and writing it, or the middleware's threads), so an empty
 # queue alone does not mean everything sent before the stop is in.
 FINAL_QUIET_S = 0.5
+# A topic that was streaming at the stop (its newest message sent less than FINAL_QUIET_S
+# before it) is not taken as complete by quiet alone: the message that proves it is certain
+# to come while its publisher lives, and a publisher not scheduled for a while around the
+# signal would otherwise lose its last messages. It ends when each publisher has sent one
+# after the stop, or they are gone, or after this long.
+FINAL_STREAM_S = 5.0
 
 
 def _msg_class(msgtype: str):
@@ -153,12 +159,15 @@ def _drain(t, write, limit: int = 5000) -> int:
 
 
 def final_drain(topics, stop_ns: int, spin, write, flush, *, limit_s: float = FINAL_DRAIN_S,
-                quiet_s: float = FINAL_QUIET_S, clock=time.monotonic) -> list:
+                quiet_s: float = FINAL_QUIET_S, stream_s: float = FINAL_STREAM_S,
+                clock=time.monotonic) -> list:
     """Take every topic until each of its publishers has reached a message it sent at or
     after ``stop_ns`` (this machine's wall clock [ns], compared with the DDS source
-    timestamp, i.e. the publisher's clock), or its queue is empty and its publishers have
-    sent nothing for ``quiet_s`` [s] or are gone; at most ``limit_s`` [s] in all.
-    The topics still behind then (messages left queued).
+    timestamp, i.e. the publisher's clock), or its queue is empty and its publishers are
+    gone or have sent nothing for ``quiet_s`` [s] (``stream_s`` [s] after the stop for a
+    topic that was streaming: its newest message sent less than ``quiet_s`` before the
+    stop); at most ``limit_s`` [s] in all. The topics still behind then (messages left
+    queued).
 
     Under load the queues can hold seconds of messages (a fixed 0.5 s drain left 413 of
     227908 inputs in them once), and a queue found empty can still be waiting for a message
@@ -167,8 +176,10 @@ def final_drain(topics, stop_ns: int, spin, write, flush, *, limit_s: float = FI
     writer is in. Of that writer only: DDS keeps no order between the writers of a topic, so
     a topic with several publishers ends when as many writers (told apart by their sequence
     numbers, _Topic.note_source) have each sent one after the stop."""
-    give_up = clock() + limit_s
-    quiet_until = {id(t): clock() + quiet_s for t in topics}
+    start = clock()
+    give_up = start + limit_s
+    quiet_until = {id(t): start + quiet_s for t in topics}
+    streaming = {id(t) for t in topics if stop_ns - t.last_source < quiet_s * 1e9}
     seen = {id(t): t.received for t in topics}
     for t in topics:
         t.stop_ns, t.heads, t.writers_after = stop_ns, Counter(), 0
@@ -183,7 +194,8 @@ def final_drain(topics, stop_ns: int, spin, write, flush, *, limit_s: float = FI
                 seen[id(t)], quiet_until[id(t)] = t.received, now + quiet_s
             publishers = t.sub.get_publisher_count()
             if t.writers_after >= max(1, publishers) or (emptied and (
-                    now >= quiet_until[id(t)] or publishers == 0)):
+                    publishers == 0 or (now >= start + stream_s if id(t) in streaming
+                                        else now >= quiet_until[id(t)]))):
                 continue
             still.append(t)
         behind = still
