@@ -195,7 +195,10 @@ def test_live_node_recorded_equals_offline_replay(tmp_path, replayed):
                       for line in list(play_lines)):
             assert time.monotonic() < deadline and play.poll() is None, "".join(play_lines)
             time.sleep(0.05)
-        time.sleep(3.0)                      # into the 8.1 s of playback
+        # 3 s into the playback, which lasts at least its 8.1 s of bag time (play waits for
+        # each message's time): the stall falls inside it however long play took to start
+        _wait_for_line(play_lines, "tire-bag play: playing 1602 messages", 60, play)
+        time.sleep(3.0)
         stall.write_text("0.5")
         assert play.wait(timeout=120) == 0, "".join(play_lines)
         play_thread.join(10)

@@ -612,6 +612,8 @@ def play(args) -> int:
         for k in (2, 1):
             publish_clock(steps[0] - k * dt)
             time.sleep(0.05)
+    _say(f"tire-bag play: playing {len(messages)} messages, "
+         f"{(events[-1][0] - events[0][0]) * 1e-9:.2f} s of bag time")
     t0, start = events[0][0], time.monotonic()
     from rclpy.duration import Duration
     ack_timeout = Duration(seconds=ACK_TIMEOUT_S)
