@@ -27,6 +27,9 @@ from tire_model.ros.messages import MessagePath  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+# a hang guard for tire_node's start-up and discovery (loading the tyre model alone took
+# 10.7 s at load 13): the waits on it are for conditions
+START_S = 60
 
 
 @pytest.fixture
@@ -73,7 +76,7 @@ def test_node_matches_offline_core(ros):
     subs.append(ros.node.create_subscription(DiagnosticArray, "/diagnostics", diags.append,
                                              RELIABLE))
     ros.spin_until(lambda: all(p.get_subscription_count() for p in pubs.values())
-                   and clock.get_subscription_count(), 20, "discovery")
+                   and clock.get_subscription_count(), START_S, "discovery")
     # and every subscription of ours matched the node's publisher: an output (or the
     # diagnostics step 1 waits for while the clock walks) sent before would go to no one
     ros.spin_until(lambda: all(s.get_publisher_count() for s in subs), 20, "node publishers")
@@ -155,7 +158,16 @@ def test_node_matches_offline_core(ros):
     assert abs(fl.y) > 100.0 and fl.z > 1000.0      # a real, loaded, cornering tyre
 
 
+def _serving(ros):
+    """Wait until tire_node is built: its parameter services are found from the start of its
+    construction, which takes seconds (the tyre model is loaded: 10.7 s at load 13), and answer
+    only once it spins; its /diagnostics publisher is made last."""
+    ros.spin_until(lambda: ros.node.count_publishers("/diagnostics") > 0, START_S,
+                   "tire_node up")
+
+
 def _get_params(ros, names):
+    _serving(ros)
     cli = ros.node.create_client(GetParameters, "/tire_node/get_parameters")
     ros.spin_until(cli.service_is_ready, 20, "parameter service")
     fut = cli.call_async(GetParameters.Request(names=names))
@@ -219,7 +231,7 @@ def test_bad_input_is_rejected_and_reported(ros):
     pub = ros.node.create_publisher(Odometry, "wheels/front_left/state", RELIABLE)
     diags = []
     ros.node.create_subscription(DiagnosticArray, "/diagnostics", diags.append, RELIABLE)
-    ros.spin_until(lambda: pub.get_subscription_count() > 0, 20, "discovery")
+    ros.spin_until(lambda: pub.get_subscription_count() > 0, START_S, "discovery")
     now = time.time()
     good = wheel_state(0.0, 1, "front_left")
     good.header.stamp.sec, good.header.stamp.nanosec = int(now), 0
@@ -248,7 +260,7 @@ def test_bad_input_is_rejected_and_reported(ros):
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_clean_shutdown(ros, sig):
     proc = ros.start()
-    ros.spin_until(lambda: ros.node.count_publishers("/diagnostics") > 0, 20, "node up")
+    ros.spin_until(lambda: ros.node.count_publishers("/diagnostics") > 0, START_S, "node up")
     proc.send_signal(sig)
     out, _ = proc.communicate(timeout=15)
     assert proc.returncode == 0, out
@@ -264,7 +276,7 @@ def test_mf62_file_in_the_node(ros):
     got = []
     ros.node.create_subscription(WrenchStamped, "wheels/front_left/contact_wrench",
                                  got.append, RELIABLE)
-    ros.spin_until(lambda: pub.get_subscription_count() > 0, 20, "discovery")
+    ros.spin_until(lambda: pub.get_subscription_count() > 0, START_S, "discovery")
     time.sleep(0.3)
     t0 = time.time()
     while not got:
@@ -287,7 +299,7 @@ def test_prescribed_load_from_the_load_topic(ros):
     ros.node.create_subscription(WrenchStamped, "wheels/front_left/contact_wrench",
                                  got.append, RELIABLE)
     ros.spin_until(lambda: state.get_subscription_count() and load.get_subscription_count(),
-                   20, "discovery")
+                   START_S, "discovery")
     time.sleep(0.3)
     t0 = time.time()
     # the first output of a wheel is its zero-length first step (undeflected tyre, Fy 0):

@@ -80,7 +80,7 @@ def test_hostile_inputs_never_kill_poison_or_freeze_the_node(ros):
     # go to no one)
     ros.spin_until(lambda: all(p.get_subscription_count() for p in (*states.values(),
                                                                     *loads.values()))
-                   and all(s.get_publisher_count() for s in subs), 20, "discovery")
+                   and all(s.get_publisher_count() for s in subs), 60, "discovery")
     rng = random.Random(15)
 
     def valid(seconds, wheels=WHEELS, alpha_deg=3.0):
