@@ -158,7 +158,8 @@ def _wait_for_line(lines, text, timeout, proc):
 
 def test_live_node_recorded_equals_offline_replay(tmp_path, replayed):
     """Play the golden inputs into tire_node on /clock, record its outputs, compare: every
-    one of the 4806 messages, exactly."""
+    one of the 4806 messages, exactly, though the node's Python stops for 0.5 s and then its
+    whole process for 1.5 s during the playback."""
     pytest.importorskip("rclpy")
     from .ros_harness import _domains, ros_env
     env = ros_env(next(_domains) % 200 + 1)
@@ -200,6 +201,13 @@ def test_live_node_recorded_equals_offline_replay(tmp_path, replayed):
         _wait_for_line(play_lines, "tire-bag play: playing 1602 messages", 60, play)
         time.sleep(3.0)
         stall.write_text("0.5")
+        # then the whole node process stopped for 1.5 s (its middleware threads too: no
+        # outputs, no acknowledgements), later in the playback: play's clock waits for it
+        time.sleep(2.0)
+        assert play.poll() is None, "".join(play_lines)
+        node.send_signal(signal.SIGSTOP)
+        time.sleep(1.5)
+        node.send_signal(signal.SIGCONT)
         assert play.wait(timeout=120) == 0, "".join(play_lines)
         play_thread.join(10)
         play_out = "".join(play_lines)
@@ -207,7 +215,7 @@ def test_live_node_recorded_equals_offline_replay(tmp_path, replayed):
                "clock steps" in play_out, play_out
         assert "WARNING" not in play_out, play_out
         assert (tmp_path / "stall.done").exists()          # the node was stalled
-        print("".join(play_lines[-2:]).strip())     # waits and rate achieved (pytest -s)
+        print("".join(play_lines[-4:]).strip())     # waits and rate achieved (pytest -s)
     finally:
         if play is not None and play.poll() is None:
             play.kill()

@@ -349,7 +349,8 @@ def record(args) -> int:
 
 
 # --- play ------------------------------------------------------------------------------------
-ACK_TIMEOUT_S = 1.0
+ACK_TIMEOUT_S = 1.0   # one wait for acknowledgements; repeated while the reader is matched
+ACK_GIVE_UP_S = 30.0  # then the clock moves on, with a warning (a reader that hangs)
 # Fast DDS writers ask for acknowledgements every 3 s by default, so wait_for_all_acked takes
 # that long; this process's writers ask every millisecond (an acknowledgement then takes
 # about 7 ms, the reader's response delay). Used only when the user set no profile of theirs.
@@ -636,17 +637,22 @@ def play(args) -> int:
             #   acknowledgement round trip per step when it runs behind; and
             # - (handshake) the node has published its outputs for the step before the
             #   previous one: it is never more than two steps behind, so its input queue
-            #   never overflows, however it is scheduled. Not one step: rclpy's
-            #   EventsExecutor runs /clock timers from a timers manager that does not
-            #   follow the simulated clock (ros2/rclcpp#2457), and measured here it
-            #   sometimes missed the tick of the step at N.02 s until /clock moved again
-            #   (the node then serves it late, with the next, from the same inputs).
+            #   never overflows, however it is scheduled. Not one step: a margin for a node
+            #   whose output for a step comes with the next (tire_node's timer on rclpy's
+            #   EventsExecutor sometimes missed a /clock tick until the clock moved again,
+            #   before it ticked from its clock's jump callback).
             due = [name for name, oldest in pending.items() if oldest <= payload]
             if due:
                 begin = time.monotonic()
                 for name in due:
-                    if not pubs[name].wait_for_all_acked(ack_timeout):
-                        unacked += 1
+                    # a loaded machine can leave the reader's process unscheduled for more
+                    # than a second: the clock waits for it (the inputs must be in before
+                    # the tick that needs them), up to a hang guard
+                    give_up = time.monotonic() + ACK_GIVE_UP_S
+                    while not pubs[name].wait_for_all_acked(ack_timeout):
+                        if stop or time.monotonic() >= give_up:
+                            unacked += 1
+                            break
                     del pending[name]
                 acks_s += time.monotonic() - begin
             if progress is not None:
@@ -669,7 +675,7 @@ def play(args) -> int:
     rclpy.try_shutdown()
     if unacked:
         _say(f"tire-bag play: WARNING: {unacked} times a subscriber did not acknowledge within "
-             f"{ACK_TIMEOUT_S:g} s before the clock moved on: inputs may have arrived late")
+             f"{ACK_GIVE_UP_S:g} s before the clock moved on: inputs may have arrived late")
     if progress is not None:
         for line in progress.summary():
             _say(f"tire-bag play: {line}")
