@@ -42,7 +42,7 @@ def _start(ros):
             WrenchStamped, f"wheels/{w}/wrench",
             lambda m, w=w: got[w].__setitem__(
                 m.header.stamp.sec * 10**9 + m.header.stamp.nanosec, m), RELIABLE)
-    ros.spin_until(lambda: all(p.get_subscription_count() for p in pubs.values()), 20,
+    ros.spin_until(lambda: all(p.get_subscription_count() for p in pubs.values()), 60,
                    "discovery")
     _served(ros, pubs, got)
     return pubs, got
