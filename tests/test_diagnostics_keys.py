@@ -83,3 +83,33 @@ def test_wheel_defaults_side_from_the_name_and_an_empty_frame_is_the_wheel():
     got = {w.name: (w.side, w.frame) for w in cfg.wheels}
     assert got == {"front_right": ("right", "front_right"), "rear_left": ("left", "hub_rl"),
                    "spare": (None, "spare")}
+
+
+def test_the_node_adds_ticks_and_the_documented_keys_are_all_it_sends():
+    """In process, never spun: the node's /diagnostics values are the message path's plus
+    ``ticks`` (README "Diagnostics key values")."""
+    import os
+
+    import pytest
+    rclpy = pytest.importorskip("rclpy", reason="rclpy not installed: run scripts/test.sh")
+    from rclpy.context import Context
+    from rclpy.parameter import Parameter
+
+    from tire_model.ros.node import TireNode
+    ctx = Context()
+    rclpy.init(context=ctx, domain_id=int(os.environ.get("TIRE_TEST_DOMAIN_BASE", 0)))
+    node = TireNode(context=ctx, namespace=f"/review5_diag_keys_{os.getpid()}",
+                    parameter_overrides=[Parameter("wheels", value=list(WHEELS))])
+    try:
+        sent = []
+        node.diag_pub = type("P", (), {"publish": lambda self, m: sent.append(m)})()
+        node.timer.callback()
+        node.timer.callback()
+        node._publish_diagnostics()
+        keys = {kv.key: kv.value for kv in sent[0].status[0].values}
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+    assert keys["ticks"] == "2"
+    assert set(keys) | {"rejected_<kind>"} == _documented_keys() - {
+        "fz", "fx", "fy", "mz", "kappa", "alpha", "flags"}             # no output yet
