@@ -99,8 +99,10 @@ def test_a_silent_publisher_ends_its_topic_after_the_quiet_time():
 
 
 def test_each_message_restarts_the_quiet_time():
+    # a topic that was not streaming at the stop: messages sent 2 s before it, still coming
+    # in (one sent less than quiet_s before the stop would make it streaming)
     t = _topic("/wheels/w0/state")
-    arrivals = {k: [(t, _msg(k, STOP_NS - 10_000_000 + k))] for k in (0, 30, 60)}
+    arrivals = {k: [(t, _msg(k, STOP_NS - 2_000_000_000 + k))] for k in (0, 30, 60)}
     behind, written, passes = _run([t], arrivals, quiet_s=0.5)
     assert behind == [] and len(written[t.name]) == 3
     assert passes == pytest.approx(61 + 50, abs=1)
@@ -162,3 +164,17 @@ def test_a_streaming_publisher_that_leaves_ends_its_topic_at_once():
     t.sub = Gone()
     behind, _, passes = _run([t], {}, quiet_s=0.5, stream_s=5.0)
     assert behind == [] and passes == 1
+
+
+def test_a_recorder_behind_at_the_stop_still_knows_the_topic_was_streaming():
+    """Its newest message taken at the stop is 1 s old (the queue holds the last second):
+    the topic is streaming all the same once the drain reaches the messages sent just before
+    the stop, and a publisher then not scheduled for 0.6 s loses nothing (review5 F4b: it was
+    classed at the drain's start, and the 0.5 s quiet rule ended it)."""
+    t = _topic("/wheels/w0/state")
+    t.last_source = STOP_NS - 1_000_000_000
+    t.sub.handle.queue = [_msg(k, STOP_NS - 1_000_000_000 + k * 1_000_000) for k in range(1, 999)]
+    late, after = _msg(999, STOP_NS - 100_000), _msg(1000, STOP_NS + 700_000_000)
+    behind, written, passes = _run([t], {62: [(t, late)], 63: [(t, after)]})
+    assert behind == [] and passes == 64
+    assert written[t.name][-2:] == [late[0], after[0]] and len(written[t.name]) == 1000

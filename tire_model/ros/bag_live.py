@@ -165,9 +165,9 @@ def final_drain(topics, stop_ns: int, spin, write, flush, *, limit_s: float = FI
     after ``stop_ns`` (this machine's wall clock [ns], compared with the DDS source
     timestamp, i.e. the publisher's clock), or its queue is empty and its publishers are
     gone or have sent nothing for ``quiet_s`` [s] (``stream_s`` [s] after the stop for a
-    topic that was streaming: its newest message sent less than ``quiet_s`` before the
-    stop); at most ``limit_s`` [s] in all. The topics still behind then (messages left
-    queued).
+    topic that was streaming: a message of it sent less than ``quiet_s`` before the stop,
+    taken before the stop or in the drain); at most ``limit_s`` [s] in all. The topics still
+    behind then (messages left queued).
 
     Under load the queues can hold seconds of messages (a fixed 0.5 s drain left 413 of
     227908 inputs in them once), and a queue found empty can still be waiting for a message
@@ -192,6 +192,10 @@ def final_drain(topics, stop_ns: int, spin, write, flush, *, limit_s: float = FI
             now = clock()
             if t.received != seen[id(t)]:
                 seen[id(t)], quiet_until[id(t)] = t.received, now + quiet_s
+                if stop_ns - t.last_source < quiet_s * 1e9:
+                    # a recorder behind at the stop reaches the messages sent just before
+                    # it only now: the topic was streaming all the same
+                    streaming.add(id(t))
             publishers = t.sub.get_publisher_count()
             if t.writers_after >= max(1, publishers) or (emptied and (
                     publishers == 0 or (now >= start + stream_s if id(t) in streaming
