@@ -48,6 +48,13 @@ _domains = _free_domains(int(os.environ.get("TIRE_TEST_DOMAIN_BASE", 0))
                          or (os.getpid() % 40) * 5 + 1)
 
 
+def held_fds(env: dict) -> tuple:
+    """``pass_fds`` for a ROS process started in ``env`` (:func:`ros_env`): the lock of its
+    domain, so that a process left running by a killed test run keeps its domain locked, as
+    the nodes RosTest.start starts do."""
+    return (_held[int(env["ROS_DOMAIN_ID"])],)
+
+
 def ros_env(domain: int) -> dict:
     env = dict(os.environ)
     env.update(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",

@@ -161,7 +161,7 @@ def test_live_node_recorded_equals_offline_replay(tmp_path, replayed):
     one of the 4806 messages, exactly, though the node's Python stops for 0.5 s and then its
     whole process for 1.5 s during the playback."""
     pytest.importorskip("rclpy")
-    from .ros_harness import _domains, ros_env
+    from .ros_harness import _domains, held_fds, ros_env
     env = ros_env(next(_domains) % 200 + 1)
     py = sys.executable
     stall = tmp_path / "stall"
@@ -170,10 +170,12 @@ def test_live_node_recorded_equals_offline_replay(tmp_path, replayed):
     node = subprocess.Popen([py, "-m", "tire_model.ros.node", "--ros-args", "--params-file",
                              tire_properties.shipped_file("car4.yaml"), "-p", "use_sim_time:=true",
                              "-p", "input_reliability:=reliable"], env=node_env,
+                            pass_fds=held_fds(env),
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     recorded = str(tmp_path / "recorded")
     rec = subprocess.Popen([py, "-m", "tire_model.cli.bag", "record", recorded, "--topics",
                             *OUTPUT_TOPICS, "--discovery", "20"], env=env,
+                           pass_fds=held_fds(env),
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     rec_lines, rec_thread = _start_collecting(rec)
     play = None
@@ -186,6 +188,7 @@ def test_live_node_recorded_equals_offline_replay(tmp_path, replayed):
         # so every input is in before the tick that needs it.
         play = subprocess.Popen([py, "-m", "tire_model.cli.bag", "play", GOLDEN, "--clock",
                                  "--topics", *INPUT_TOPICS, "--discovery", "30"], env=env,
+                                pass_fds=held_fds(env),
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         play_lines, play_thread = _start_collecting(play)
         # play names every node subscribed to a topic it feeds: the recorder too (or, before
@@ -240,11 +243,12 @@ def test_play_waits_for_the_node_and_says_so(tmp_path):
     """With no tire_node in the graph, play fails after its timeout with a clear message
     naming the node it waited for."""
     pytest.importorskip("rclpy")
-    from .ros_harness import _domains, ros_env
+    from .ros_harness import _domains, held_fds, ros_env
     env = ros_env(next(_domains) % 200 + 1)
     play = subprocess.run([sys.executable, "-m", "tire_model.cli.bag", "play", GOLDEN,
                            "--clock", "--topics", *INPUT_TOPICS, "--discovery", "1.5"],
-                          env=env, capture_output=True, text=True, timeout=60)
+                          env=env, pass_fds=held_fds(env), capture_output=True, text=True,
+                          timeout=60)
     assert play.returncode == 2, play.stderr
     lines = play.stderr.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in play.stderr

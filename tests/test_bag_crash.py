@@ -17,7 +17,7 @@ import time
 import pytest
 
 pytest.importorskip("rclpy")
-from .ros_harness import _domains, ros_env  # noqa: E402
+from .ros_harness import _domains, held_fds, ros_env  # noqa: E402
 from .test_bag import _start_collecting, _wait_for_line  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -66,7 +66,8 @@ def _record_flood(tmp_path, storage, topics, rate, depth=None):
     rec = subprocess.Popen([sys.executable, "-m", "tire_model.cli.bag", "record", bag,
                             "--storage", storage, "--topics", *TOPICS[:topics],
                             "--discovery", "30"],
-                           env=env, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                           env=env, pass_fds=held_fds(env), cwd=ROOT, stdout=subprocess.PIPE,
+                           stderr=subprocess.STDOUT,
                            text=True)
     rec_lines, rec_thread = _start_collecting(rec)
     flood = subprocess.Popen([sys.executable, "-m", "tests.bag_flood", stamps_file,
@@ -74,7 +75,8 @@ def _record_flood(tmp_path, storage, topics, rate, depth=None):
                               "--duration", "600", "--reliable", "--go", str(go),
                               "--progress", str(PROGRESS),
                               *(("--depth", str(depth)) if depth else ())],
-                             env=env, cwd=ROOT, stdout=subprocess.PIPE,
+                             env=env, pass_fds=held_fds(env), cwd=ROOT,
+                             stdout=subprocess.PIPE,
                              stderr=subprocess.STDOUT, text=True)
     flood_lines, flood_thread = _start_collecting(flood)
     try:
