@@ -108,3 +108,21 @@ class RosTest:
         self.executor.shutdown()
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.context)
+
+
+class _WrenchStamps:
+    """A stand-in for a node's output publisher: keeps the stamp of each wrench published."""
+
+    def __init__(self, kind: str, out: list):
+        self.kind, self.out = kind, out
+
+    def publish(self, raw) -> None:
+        if self.kind == "wrench":
+            from tire_model.ros import cdr
+            self.out.append(cdr.decode_wrench_stamped(raw)[0])
+
+
+def wrench_stamp_publishers(wheel: str, out: list) -> dict:
+    """``TireNode.pub`` for an in-process node that is never spun: the stamps [ns] of
+    ``wheel``'s wrench outputs go to ``out``, the other kinds nowhere."""
+    return {wheel: {k: _WrenchStamps(k, out) for k in ("wrench", "contact_wrench", "slip")}}

@@ -18,6 +18,8 @@ import pytest
 from tire_model.kinematics import upright_wheel_state
 from tire_model.ros import cdr
 
+from .ros_harness import wrench_stamp_publishers
+
 rclpy = pytest.importorskip("rclpy", reason="rclpy not installed: run scripts/test.sh")
 from rclpy.context import Context  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
@@ -26,15 +28,6 @@ from rclpy.time import Time  # noqa: E402
 MS = 1_000_000
 P = 10 * MS                         # rate_hz 100
 T0 = 1000 * 10**9
-
-
-class _Recorder:
-    def __init__(self, kind, out):
-        self.kind, self.out = kind, out
-
-    def publish(self, raw):
-        if self.kind == "wrench":
-            self.out.append(cdr.decode_wrench_stamped(raw)[0])
 
 
 @pytest.fixture
@@ -49,8 +42,7 @@ def sim_node():
                         Parameter("rate_hz", value=100.0), Parameter("substep_s", value=0.001),
                         Parameter("input_timeout_s", value=5.0)])
     stamps = []
-    node.pub = {"front_left": {k: _Recorder(k, stamps)
-                               for k in ("wrench", "contact_wrench", "slip")}}
+    node.pub = wrench_stamp_publishers("front_left", stamps)
     yield node, stamps
     node.destroy_node()
     rclpy.try_shutdown(context=ctx)

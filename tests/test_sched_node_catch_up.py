@@ -19,6 +19,8 @@ import pytest
 from tire_model.kinematics import upright_wheel_state
 from tire_model.ros import cdr
 
+from .ros_harness import wrench_stamp_publishers
+
 rclpy = pytest.importorskip("rclpy", reason="rclpy not installed: run scripts/test.sh")
 from rclpy.context import Context  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
@@ -40,15 +42,6 @@ class _Clock:
         return self.ns
 
 
-class _Recorder:
-    def __init__(self, kind, out):
-        self.kind, self.out = kind, out
-
-    def publish(self, raw):
-        if self.kind == "wrench":
-            self.out.append(cdr.decode_wrench_stamped(raw)[0])
-
-
 @pytest.fixture
 def make_node():
     from tire_model.ros.node import TireNode
@@ -66,8 +59,7 @@ def make_node():
         clock = _Clock()
         node.get_clock = lambda: clock
         stamps = []
-        node.pub = {"front_left": {k: _Recorder(k, stamps)
-                                   for k in ("wrench", "contact_wrench", "slip")}}
+        node.pub = wrench_stamp_publishers("front_left", stamps)
         return node, clock, stamps
 
     yield make
