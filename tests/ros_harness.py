@@ -1,4 +1,5 @@
 """Helpers to run tire_node as a subprocess and talk to it from a test (no launch)."""
+import contextlib
 import fcntl
 import itertools
 import os
@@ -126,3 +127,21 @@ def wrench_stamp_publishers(wheel: str, out: list) -> dict:
     """``TireNode.pub`` for an in-process node that is never spun: the stamps [ns] of
     ``wheel``'s wrench outputs go to ``out``, the other kinds nowhere."""
     return {wheel: {k: _WrenchStamps(k, out) for k in ("wrench", "contact_wrench", "slip")}}
+
+
+@contextlib.contextmanager
+def in_process_node(namespace: str, **params):
+    """A TireNode in this process, never spun (a test calls its callbacks), on a context of
+    its own in the test domain base; ``params`` are its parameter overrides."""
+    from rclpy.context import Context
+    from rclpy.parameter import Parameter
+    from tire_model.ros.node import TireNode
+    ctx = Context()
+    rclpy.init(context=ctx, domain_id=int(os.environ.get("TIRE_TEST_DOMAIN_BASE", 0)))
+    node = TireNode(context=ctx, namespace=f"/{namespace}_{os.getpid()}", parameter_overrides=[
+        Parameter(k, value=v) for k, v in params.items()])
+    try:
+        yield node
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown(context=ctx)

@@ -7,12 +7,11 @@ the clock (2-2.5 us a tick on the default four-wheel node at 1 kHz): the flag mu
 the switch both ways, or the node would tick twice a period, or not at all. Switching on
 does not tick by itself: the clock is at 0 (or a stale time) until the first /clock message,
 and a tick there was a second clock jump (review5)."""
-import os
-
 import pytest
 
+from .ros_harness import in_process_node
+
 rclpy = pytest.importorskip("rclpy", reason="rclpy not installed: run scripts/test.sh")
-from rclpy.context import Context  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.time import Time  # noqa: E402
 
@@ -21,14 +20,8 @@ T0 = 1000 * 10**9
 
 @pytest.fixture
 def node():
-    from tire_model.ros.node import TireNode
-    ctx = Context()
-    rclpy.init(context=ctx, domain_id=int(os.environ.get("TIRE_TEST_DOMAIN_BASE", 0)))
-    n = TireNode(context=ctx, namespace=f"/review5_sim_switch_{os.getpid()}",
-                 parameter_overrides=[Parameter("wheels", value=["front_left"])])
-    yield n
-    n.destroy_node()
-    rclpy.try_shutdown(context=ctx)
+    with in_process_node("review5_sim_switch", wheels=["front_left"]) as n:
+        yield n
 
 
 def test_the_timer_ticks_only_while_ros_time_is_off(node):

@@ -11,18 +11,15 @@ from a jump callback of its clock, which rclpy runs every time a /clock message 
 In process, never spun: the clock is set as rclpy's TimeSource sets it for a /clock message,
 and the node's publishers are replaced by recorders.
 """
-import os
 
 import pytest
 
 from tire_model.kinematics import upright_wheel_state
 from tire_model.ros import cdr
 
-from .ros_harness import wrench_stamp_publishers
+from .ros_harness import in_process_node, wrench_stamp_publishers
 
 rclpy = pytest.importorskip("rclpy", reason="rclpy not installed: run scripts/test.sh")
-from rclpy.context import Context  # noqa: E402
-from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.time import Time  # noqa: E402
 
 MS = 1_000_000
@@ -32,20 +29,11 @@ T0 = 1000 * 10**9
 
 @pytest.fixture
 def sim_node():
-    from tire_model.ros.node import TireNode
-    ctx = Context()
-    rclpy.init(context=ctx, domain_id=int(os.environ.get("TIRE_TEST_DOMAIN_BASE", 0)))
-    node = TireNode(context=ctx, namespace=f"/fnode5_sim_ticks_{os.getpid()}",
-                    parameter_overrides=[
-                        Parameter("use_sim_time", value=True),
-                        Parameter("wheels", value=["front_left"]),
-                        Parameter("rate_hz", value=100.0), Parameter("substep_s", value=0.001),
-                        Parameter("input_timeout_s", value=5.0)])
-    stamps = []
-    node.pub = wrench_stamp_publishers("front_left", stamps)
-    yield node, stamps
-    node.destroy_node()
-    rclpy.try_shutdown(context=ctx)
+    with in_process_node("fnode5_sim_ticks", use_sim_time=True, wheels=["front_left"],
+                         rate_hz=100.0, substep_s=0.001, input_timeout_s=5.0) as node:
+        stamps = []
+        node.pub = wrench_stamp_publishers("front_left", stamps)
+        yield node, stamps
 
 
 def _state(t):

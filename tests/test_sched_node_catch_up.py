@@ -12,18 +12,16 @@ the gap.
 No ROS graph is used: the node's publishers are replaced by recorders and its inputs go
 through its message path (what its subscriptions hand over), under a namespace of its own.
 """
-import os
+import contextlib
 
 import pytest
 
 from tire_model.kinematics import upright_wheel_state
 from tire_model.ros import cdr
 
-from .ros_harness import wrench_stamp_publishers
+from .ros_harness import in_process_node, wrench_stamp_publishers
 
 rclpy = pytest.importorskip("rclpy", reason="rclpy not installed: run scripts/test.sh")
-from rclpy.context import Context  # noqa: E402
-from rclpy.parameter import Parameter  # noqa: E402
 
 MS = 1_000_000
 P = 10 * MS                         # rate_hz 100
@@ -44,28 +42,21 @@ class _Clock:
 
 @pytest.fixture
 def make_node():
-    from tire_model.ros.node import TireNode
-    made = []
+    made = contextlib.ExitStack()
 
     def make(**params):
-        ctx = Context()
-        rclpy.init(context=ctx, domain_id=int(os.environ.get("TIRE_TEST_DOMAIN_BASE", 0)))
-        overrides = [Parameter("wheels", value=["front_left"]), Parameter("rate_hz", value=100.0),
-                     Parameter("substep_s", value=0.001), Parameter("input_timeout_s", value=5.0),
-                     *(Parameter(k, value=v) for k, v in params.items())]
-        node = TireNode(context=ctx, namespace=f"/tsch4_catch_up_{os.getpid()}_{len(made)}",
-                        parameter_overrides=overrides)
-        made.append((node, ctx))
+        node = made.enter_context(in_process_node(
+            f"tsch4_catch_up_{id(params)}", **{"wheels": ["front_left"], "rate_hz": 100.0,
+                                             "substep_s": 0.001, "input_timeout_s": 5.0,
+                                             **params}))
         clock = _Clock()
         node.get_clock = lambda: clock
         stamps = []
         node.pub = wrench_stamp_publishers("front_left", stamps)
         return node, clock, stamps
 
-    yield make
-    for node, ctx in made:
-        node.destroy_node()
-        rclpy.try_shutdown(context=ctx)
+    with made:
+        yield make
 
 
 def _state(t):
