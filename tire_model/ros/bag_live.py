@@ -179,7 +179,10 @@ def final_drain(topics, stop_ns: int, spin, write, flush, *, limit_s: float = FI
     start = clock()
     give_up = start + limit_s
     quiet_until = {id(t): start + quiet_s for t in topics}
-    streaming = {id(t) for t in topics if stop_ns - t.last_source < quiet_s * 1e9}
+
+    def sent_just_before(t):          # its newest message taken was sent < quiet_s before
+        return stop_ns - t.last_source < quiet_s * 1e9
+    streaming = {id(t) for t in topics if sent_just_before(t)}
     seen = {id(t): t.received for t in topics}
     for t in topics:
         t.stop_ns, t.heads, t.writers_after = stop_ns, Counter(), 0
@@ -192,7 +195,7 @@ def final_drain(topics, stop_ns: int, spin, write, flush, *, limit_s: float = FI
             now = clock()
             if t.received != seen[id(t)]:
                 seen[id(t)], quiet_until[id(t)] = t.received, now + quiet_s
-                if stop_ns - t.last_source < quiet_s * 1e9:
+                if sent_just_before(t):
                     # a recorder behind at the stop reaches the messages sent just before
                     # it only now: the topic was streaming all the same
                     streaming.add(id(t))

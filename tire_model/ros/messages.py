@@ -14,7 +14,8 @@ Inputs (README "ROS 2 node"):
   any load arrived, or outside the input limits (:class:`~tire_model.tire_grid.InputLimits`);
 - ``wheels/<w>/load`` (``geometry_msgs/WrenchStamped``, ``force.z``): rejected when
   undecodable, not finite, negative, or above ``load_fnomin`` x FNOMIN. A state is paired
-  with the newest load stamped at or before it, whichever arrived first (``LOAD_BUFFER``).
+  with the newest load received that is stamped at or before it; a load arriving later
+  re-pairs the states not yet stepped (``LOAD_BUFFER``, :meth:`MessagePath.set_load`).
 
 Every rejection is counted per wheel and kind, and the last reason kept, for
 ``/diagnostics``.
@@ -293,18 +294,22 @@ class MessagePath:
             values.append(fz)
             if len(stamps) > LOAD_BUFFER:
                 del stamps[0], values[0]
-        # buffered states stamped at or after it were paired with an older load (or none
-        # could be: they were rejected): this one is theirs now
+        # the buffered states stamped at or after it were paired with an older load: it is
+        # the newest at or before their stamps now
         ch = self.grid.wheels[wheel]
         for sample in ch.samples[bisect.bisect_left(ch.stamps, stamp_ns):]:
             sample.row[I_FZ] = fz
         return True
 
+    def _load_index(self, wheel: str, stamp_ns: int) -> int:
+        """Index of the newest load of ``wheel`` stamped at or before ``stamp_ns`` (-1: none)."""
+        return bisect.bisect_right(self._load_stamps[wheel], stamp_ns) - 1
+
     def load_at(self, wheel: str, stamp_ns: int) -> float | None:
         """The prescribed load [N] of ``wheel`` that serves a state stamped ``stamp_ns``: the
         newest stamped at or before it (None: none)."""
-        i = bisect.bisect_right(self._load_stamps[wheel], stamp_ns)
-        return self._load_values[wheel][i - 1] if i else None
+        i = self._load_index(wheel, stamp_ns)
+        return self._load_values[wheel][i] if i >= 0 else None
 
     # --- outputs -------------------------------------------------------------------------
     def advance_to(self, now_ns: int) -> int:
@@ -416,11 +421,11 @@ class MessagePath:
             msgs.append(f"{st.rejected_total} inputs rejected ({kinds}; last: {st.reason})")
         if self.cfg.load_source == "topic" and ch.sample is not None:
             at = ch.sample.stamp_ns
-            loads = self._load_stamps[wheel]
-            i = bisect.bisect_right(loads, at)
-            if i and loads[i - 1] and (at - loads[i - 1]) * 1e-9 > timeout:   # 0: unstamped
+            i = self._load_index(wheel, at)
+            served = self._load_stamps[wheel][i] if i >= 0 else 0    # 0: unstamped
+            if served and (at - served) * 1e-9 > timeout:
                 level = max(level, WARN)
-                msgs.append(f"stale load: the state served is {(at - loads[i - 1]) * 1e-9:.3g} s "
+                msgs.append(f"stale load: the state served is {(at - served) * 1e-9:.3g} s "
                             f"newer than its load (input_timeout_s {timeout:g})")
         if ch.model_resets:
             level = max(level, WARN)
